@@ -16,11 +16,11 @@
 
 use crate::id::{FaceId, FaceSide, PatchId, VertexId};
 pub use crate::quality::MAX_LISTED;
-use crate::quality::{gather_cell_points, is_valid_cell};
+use crate::quality::{add_cell, gather_cell_points, is_valid_cell, QualitySummary, SUMMARY_CHUNK};
 use crate::surface::SurfaceMesh;
 use crate::topology::SurfaceTopology;
 use crate::volume::{CellRef, VolumeMesh};
-use crate::volume_topology::{cell_face_vertices, face_key, is_reversed_cycle, visit_faces, CellFace, FaceKey};
+use crate::volume_topology::{cell_face_vertices, face_key, is_reversed_cycle, par_fold_faces, CellFace, FaceKey};
 use rayon::prelude::*;
 use std::fmt;
 use strata_predicates::{orient2d, Sign};
@@ -416,12 +416,9 @@ impl fmt::Debug for DisplayAsDebug {
     }
 }
 
-/// Cells per parallel task of [`check_volume`].
-const CELL_CHUNK: usize = 1 << 14;
-
 /// Checks a volume mesh; never panics. `O(n log n)` in the number of faces; the per-cell tests
-/// run in parallel, the face matching serially (about
-/// 0.6 µs per prism in release builds, 8 bytes of scratch per cell face).
+/// and the face matching run in parallel over fixed chunks, merged in order, so the report is
+/// the same for any thread count (8 bytes of scratch per cell face).
 ///
 /// ```
 /// use strata_mesh::{check::check_volume, shapes::prism_block, CellKind, CellRef};
@@ -433,6 +430,30 @@ const CELL_CHUNK: usize = 1 << 14;
 /// assert!(r.inverted_cells.items.contains(&CellRef { kind: CellKind::Prism, index: 0 }));
 /// ```
 pub fn check_volume(mesh: &VolumeMesh) -> VolumeReport {
+    check_impl(mesh, false).0
+}
+
+/// [`check_volume`] and [`crate::quality::summarize`] in one pass over the cells: each cell's
+/// points are gathered and its validity is decided (exactly) once for both. The results equal
+/// those of the two separate calls.
+pub fn check_volume_with_quality(mesh: &VolumeMesh) -> (VolumeReport, QualitySummary) {
+    let (r, q) = check_impl(mesh, true);
+    (r, q.unwrap_or_else(|| crate::quality::merge_summaries(&[])))
+}
+
+/// Per-chunk results of the cell pass: out of range, degenerate, inverted, quality.
+type CellPart = ([Vec<CellRef>; 3], Option<QualitySummary>);
+
+/// Per-range results of the face pass.
+#[derive(Default)]
+struct FacePart {
+    boundary: Vec<CellFace>,
+    misoriented: Vec<[CellFace; 2]>,
+    overused: Vec<[CellFace; 2]>,
+    dups: Vec<(CellRef, CellRef)>,
+}
+
+fn check_impl(mesh: &VolumeMesh, with_quality: bool) -> (VolumeReport, Option<QualitySummary>) {
     let np = mesh.points.len();
     let mut r = VolumeReport {
         num_points: np,
@@ -449,7 +470,8 @@ pub fn check_volume(mesh: &VolumeMesh) -> VolumeReport {
     }
 
     // Per-cell checks: fixed chunks of the global cell order checked in parallel, their lists
-    // appended in chunk order (the same report for any thread count).
+    // appended in chunk order (the same report for any thread count). The chunks are those of
+    // `summarize`, so the fused quality sums are bit-identical to it.
     let mut used = vec![false; np];
     let cells: Vec<CellRef> = mesh.cells().collect();
     for &c in &cells {
@@ -459,14 +481,18 @@ pub fn check_volume(mesh: &VolumeMesh) -> VolumeReport {
             }
         }
     }
-    let parts: Vec<[Vec<CellRef>; 3]> = cells
-        .par_chunks(CELL_CHUNK)
+    let parts: Vec<CellPart> = cells
+        .par_chunks(SUMMARY_CHUNK)
         .map(|chunk| {
             let [mut out_of_range, mut degenerate, mut inverted] = [Vec::new(), Vec::new(), Vec::new()];
+            let mut q = with_quality.then(crate::quality::empty_summary);
             for &c in chunk {
                 let vs = mesh.try_cell_vertices(c).unwrap_or(&[]);
                 if vs.iter().any(|v| v.idx() >= np) {
                     out_of_range.push(c);
+                    if let Some(q) = q.as_mut() {
+                        add_cell(q, c, None);
+                    }
                     continue;
                 }
                 let repeated = (0..vs.len()).any(|i| vs[..i].contains(&vs[i]));
@@ -475,28 +501,41 @@ pub fn check_volume(mesh: &VolumeMesh) -> VolumeReport {
                 }
                 match gather_cell_points(mesh, c) {
                     Some((buf, n)) => {
-                        if repeated || !is_valid_cell(c.kind, &buf[..n]) {
+                        let p = &buf[..n];
+                        let valid = is_valid_cell(c.kind, p);
+                        if repeated || !valid {
                             inverted.push(c);
                         }
+                        if let Some(q) = q.as_mut() {
+                            add_cell(q, c, Some((p, valid)));
+                        }
                     }
-                    None => inverted.push(c), // non-finite point: cannot be valid
+                    None => {
+                        inverted.push(c); // non-finite point: cannot be valid
+                        if let Some(q) = q.as_mut() {
+                            add_cell(q, c, None);
+                        }
+                    }
                 }
             }
-            [out_of_range, degenerate, inverted]
+            ([out_of_range, degenerate, inverted], q)
         })
         .collect();
-    for [o, d, i] in parts {
+    let mut qparts = Vec::with_capacity(parts.len());
+    for ([o, d, i], q) in parts {
         o.into_iter().for_each(|c| r.out_of_range_cells.push(c));
         d.into_iter().for_each(|c| r.degenerate_cells.push(c));
         i.into_iter().for_each(|c| r.inverted_cells.push(c));
+        qparts.extend(q);
     }
+    let quality = with_quality.then(|| crate::quality::merge_summaries(&qparts));
     for (i, u) in used.iter().enumerate() {
         if !u {
             r.unused_points.push(VertexId::from_idx(i));
         }
     }
 
-    // Faces, streamed.
+    // Faces, matched in parallel over fixed bucket ranges, merged in range order.
     let fv = |cf: CellFace| cell_face_vertices(mesh, cf);
     let sorted_cell = |c: CellRef| {
         let mut k = [u32::MAX; 8];
@@ -506,33 +545,39 @@ pub fn check_volume(mesh: &VolumeMesh) -> VolumeReport {
         k.sort_unstable();
         k
     };
-    let mut dups: Vec<(CellRef, CellRef)> = Vec::new();
-    let mut check_dup = |a: CellRef, b: CellRef| {
+    let check_dup = |dups: &mut Vec<(CellRef, CellRef)>, a: CellRef, b: CellRef| {
         if a.kind == b.kind && a != b && sorted_cell(a) == sorted_cell(b) {
             dups.push(if mesh.global_index(a) < mesh.global_index(b) { (a, b) } else { (b, a) });
         }
     };
-    let mut boundary: Vec<CellFace> = Vec::new();
-    visit_faces(mesh, |uses| match uses.len() {
-        1 => boundary.push(uses[0]),
+    let (face_parts, _) = par_fold_faces(mesh, FacePart::default, |fp: &mut FacePart, uses| match uses.len() {
+        1 => fp.boundary.push(uses[0]),
         2 => {
             let [a, b] = [uses[0], uses[1]];
-            check_dup(a.cell, b.cell);
+            check_dup(&mut fp.dups, a.cell, b.cell);
             if let (Some((va, n)), Some((vb, m))) = (fv(a), fv(b)) {
                 if !is_reversed_cycle(&va[..n], &vb[..m]) {
-                    r.misoriented_interior_faces.push([a, b]);
+                    fp.misoriented.push([a, b]);
                 }
             }
         }
         _ => {
-            r.overused_faces.push([uses[0], uses[1]]);
+            fp.overused.push([uses[0], uses[1]]);
             for x in 0..uses.len() {
                 for y in x + 1..uses.len() {
-                    check_dup(uses[x].cell, uses[y].cell);
+                    check_dup(&mut fp.dups, uses[x].cell, uses[y].cell);
                 }
             }
         }
     });
+    let mut boundary: Vec<CellFace> = Vec::new();
+    let mut dups: Vec<(CellRef, CellRef)> = Vec::new();
+    for fp in face_parts {
+        boundary.extend(fp.boundary);
+        fp.misoriented.into_iter().for_each(|x| r.misoriented_interior_faces.push(x));
+        fp.overused.into_iter().for_each(|x| r.overused_faces.push(x));
+        dups.extend(fp.dups);
+    }
     dups.sort_unstable_by_key(|&(a, b)| (mesh.global_index(a), mesh.global_index(b)));
     dups.dedup();
     for d in dups {
@@ -711,7 +756,7 @@ pub fn check_volume(mesh: &VolumeMesh) -> VolumeReport {
         }
         i = j;
     }
-    r
+    (r, quality)
 }
 
 #[cfg(test)]

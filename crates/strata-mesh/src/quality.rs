@@ -86,40 +86,85 @@ pub fn prism_scaled_aspect_ratio(p: &[[f64; 3]; 6]) -> f64 {
 /// `max((θmax−θe)/(180−θe), (θe−θmin)/θe)` with `θe = 180·(n−2)/n` (60° for a triangle, 90° for
 /// a quad). 1 when an edge has zero length.
 pub fn face_skewness(pts: &[[f64; 3]]) -> f64 {
-    let n = pts.len();
-    if n < 3 {
-        return 1.0;
+    match face_cos_range(pts) {
+        Some((cmin, cmax)) => skewness_from_cos_range(pts.len(), cmin, cmax),
+        None => 1.0,
     }
-    let theta_e = 180.0 * (n as f64 - 2.0) / n as f64;
-    // acos is decreasing: the smallest angle has the largest cosine and the largest angle the
-    // smallest, so two acos per face give the same values as one per corner.
+}
+
+/// `(min, max)` of the corner-angle cosines of polygon `pts`, `None` when it has fewer than 3
+/// points or more than 4, or an edge of zero length. Each edge is normalised once: the corner
+/// at `i` takes `−ê_{i−1}·ê_i`, which equals the cosine between the normalised vectors to its
+/// two neighbours bit for bit (negation is exact).
+fn face_cos_range(pts: &[[f64; 3]]) -> Option<(f64, f64)> {
+    let n = pts.len();
+    if !(3..=4).contains(&n) {
+        return if n < 3 { None } else { face_cos_range_slow(pts) };
+    }
+    let mut e = [[0.0; 3]; 4];
+    for i in 0..n {
+        e[i] = normalize(sub(pts[(i + 1) % n], pts[i]))?;
+    }
+    let (mut cmin, mut cmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..n {
+        let u = e[(i + n - 1) % n];
+        let c = dot([-u[0], -u[1], -u[2]], e[i]).clamp(-1.0, 1.0);
+        cmin = cmin.min(c);
+        cmax = cmax.max(c);
+    }
+    Some((cmin, cmax))
+}
+
+/// [`face_cos_range`] for polygons of any size (no fixed buffer).
+fn face_cos_range_slow(pts: &[[f64; 3]]) -> Option<(f64, f64)> {
+    let n = pts.len();
     let (mut cmin, mut cmax) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in 0..n {
         let p = pts[i];
-        let (u, w) = (normalize(sub(pts[(i + n - 1) % n], p)), normalize(sub(pts[(i + 1) % n], p)));
-        let (Some(u), Some(w)) = (u, w) else { return 1.0 };
+        let u = normalize(sub(pts[(i + n - 1) % n], p))?;
+        let w = normalize(sub(pts[(i + 1) % n], p))?;
         let c = dot(u, w).clamp(-1.0, 1.0);
         cmin = cmin.min(c);
         cmax = cmax.max(c);
     }
+    Some((cmin, cmax))
+}
+
+/// The skewness of an `n`-gon from the extreme cosines of its corner angles. acos is
+/// decreasing: the smallest angle has the largest cosine and the largest angle the smallest,
+/// so two acos give the same values as one per corner.
+fn skewness_from_cos_range(n: usize, cmin: f64, cmax: f64) -> f64 {
+    let theta_e = 180.0 * (n as f64 - 2.0) / n as f64;
     let (tmin, tmax) = (cmax.acos().to_degrees(), cmin.acos().to_degrees());
     ((tmax - theta_e) / (180.0 - theta_e)).max((theta_e - tmin) / theta_e).clamp(0.0, 1.0)
 }
 
 /// Equiangle skewness of a cell: max of [`face_skewness`] over its faces. `p` holds the cell's
-/// points in its reference numbering; 1 if `p` is too short.
+/// points in its reference numbering; 1 if `p` is too short. The skewness of a face rises
+/// with its largest angle and falls with its smallest, so the faces with the same vertex count
+/// are reduced to their extreme cosines first: two acos per face size instead of two per face,
+/// the same value.
 pub fn equiangle_skewness(kind: CellKind, p: &[[f64; 3]]) -> f64 {
     let d = descriptor(kind);
     if p.len() < d.num_vertices {
         return 1.0;
     }
-    let mut s: f64 = 0.0;
+    // [triangles, quads]: (cmin, cmax, seen)
+    let mut range = [(f64::INFINITY, f64::NEG_INFINITY, false); 2];
     let mut buf = [[0.0; 3]; 4];
     for f in d.faces {
         for (k, &lv) in f.iter().enumerate() {
             buf[k] = p[lv];
         }
-        s = s.max(face_skewness(&buf[..f.len()]));
+        let Some((cmin, cmax)) = face_cos_range(&buf[..f.len()]) else { return 1.0 };
+        let r = &mut range[f.len() - 3];
+        *r = (r.0.min(cmin), r.1.max(cmax), true);
+    }
+    let mut s: f64 = 0.0;
+    for (g, &(cmin, cmax, seen)) in range.iter().enumerate() {
+        if seen {
+            s = s.max(skewness_from_cos_range(g + 3, cmin, cmax));
+        }
     }
     s
 }
@@ -236,9 +281,30 @@ pub fn tet_dihedral_angles(p: &[[f64; 3]; 4]) -> [f64; 6] {
     out
 }
 
-/// `(min, max)` of [`tet_dihedral_angles`], degrees.
+/// `(min, max)` of [`tet_dihedral_angles`], degrees. The dihedral angle `180° − acos(n_a·n_b)`
+/// rises with the dot product of the two outward normals, so only the extreme dot products
+/// are turned into angles: two acos instead of six, the same values.
 pub fn tet_dihedral_min_max(p: &[[f64; 3]; 4]) -> (f64, f64) {
-    tet_dihedral_angles(p).into_iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| (lo.min(a), hi.max(a)))
+    let f = &crate::cell::TET.faces;
+    let mut nrm = [[0.0; 3]; 4];
+    for (k, fv) in f.iter().enumerate() {
+        match normalize(cross(sub(p[fv[1]], p[fv[0]]), sub(p[fv[2]], p[fv[0]]))) {
+            Some(n) => nrm[k] = n,
+            None => {
+                let a = tet_dihedral_angles(p);
+                return a.into_iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)));
+            }
+        }
+    }
+    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for e in crate::cell::TET.edges.iter() {
+        let mut others = (0..4).filter(|v| *v != e[0] && *v != e[1]);
+        let (fa, fb) = (others.next().unwrap_or(0), others.next().unwrap_or(0));
+        let d = dot(nrm[fa], nrm[fb]).clamp(-1.0, 1.0);
+        dmin = dmin.min(d);
+        dmax = dmax.max(d);
+    }
+    (180.0 - dmin.acos().to_degrees(), 180.0 - dmax.acos().to_degrees())
 }
 
 /// All measures of one cell.
@@ -258,6 +324,11 @@ pub struct CellQuality {
 
 /// Every measure of a cell of `kind` with points `p` (reference numbering).
 pub fn cell_quality(kind: CellKind, p: &[[f64; 3]]) -> CellQuality {
+    cell_quality_given_validity(kind, p, is_valid_cell(kind, p))
+}
+
+/// [`cell_quality`] with [`is_valid_cell`] already decided.
+fn cell_quality_given_validity(kind: CellKind, p: &[[f64; 3]], valid: bool) -> CellQuality {
     let rho = match (kind, <&[[f64; 3]; 6]>::try_from(p.get(..6).unwrap_or(&[]))) {
         (CellKind::Prism, Ok(q)) => Some(prism_scaled_aspect_ratio(q)),
         _ => None,
@@ -269,7 +340,7 @@ pub fn cell_quality(kind: CellKind, p: &[[f64; 3]]) -> CellQuality {
     CellQuality {
         scaled_jacobian: scaled_jacobian(kind, p),
         skewness: equiangle_skewness(kind, p),
-        valid: is_valid_cell(kind, p),
+        valid,
         rho,
         dihedral_deg,
     }
@@ -460,21 +531,13 @@ pub fn summarize(mesh: &VolumeMesh) -> QualitySummary {
     let cells: Vec<CellRef> = mesh.cells().collect();
     let parts: Vec<QualitySummary> =
         cells.par_chunks(SUMMARY_CHUNK).map(|chunk| summarize_cells(mesh, chunk.iter().copied())).collect();
-    let mut s = empty_summary();
-    for p in &parts {
-        s.merge(p);
-    }
-    if s.prism.count > 0 {
-        s.prism_rho_low_fraction = s.prism_rho_low as f64 / s.prism.count as f64;
-        s.prism_skew_poor_fraction = s.prism_skew_poor as f64 / s.prism.count as f64;
-    }
-    s
+    merge_summaries(&parts)
 }
 
 /// Cells per parallel task of [`summarize`] (fixed, so the result does not depend on threads).
-const SUMMARY_CHUNK: usize = 1 << 14;
+pub(crate) const SUMMARY_CHUNK: usize = 1 << 14;
 
-fn empty_summary() -> QualitySummary {
+pub(crate) fn empty_summary() -> QualitySummary {
     QualitySummary {
         tet: KindSummary::new(),
         pyramid: KindSummary::new(),
@@ -516,40 +579,66 @@ impl QualitySummary {
 fn summarize_cells(mesh: &VolumeMesh, cells: impl Iterator<Item = CellRef>) -> QualitySummary {
     let mut s = empty_summary();
     for c in cells {
-        let ks = match c.kind {
-            CellKind::Tet => &mut s.tet,
-            CellKind::Pyramid => &mut s.pyramid,
-            CellKind::Prism => &mut s.prism,
-            CellKind::Hex => &mut s.hex,
-        };
-        ks.count += 1;
-        let Some((buf, n)) = gather_cell_points(mesh, c) else {
-            s.num_skipped += 1;
-            continue;
-        };
-        let q = cell_quality(c.kind, &buf[..n]);
-        ks.scaled_jacobian.add(q.scaled_jacobian);
-        ks.skewness.add(q.skewness);
-        if !q.valid {
-            ks.inverted += 1;
-            s.num_inverted += 1;
-            if s.inverted.len() < MAX_LISTED {
-                s.inverted.push(c);
+        match gather_cell_points(mesh, c) {
+            Some((buf, n)) => {
+                let p = &buf[..n];
+                add_cell(&mut s, c, Some((p, is_valid_cell(c.kind, p))));
             }
+            None => add_cell(&mut s, c, None),
         }
-        if c.kind == CellKind::Prism && q.skewness > SKEWNESS_POOR {
-            s.prism_skew_poor += 1;
+    }
+    s
+}
+
+/// Adds cell `c` to `s`: `pv` = its points and [`is_valid_cell`] of them, `None` for a skipped
+/// cell (out-of-range vertex id or non-finite point). Shared with the fused pass of
+/// [`crate::check::check_volume_with_quality`], which decides validity once for both.
+pub(crate) fn add_cell(s: &mut QualitySummary, c: CellRef, pv: Option<(&[[f64; 3]], bool)>) {
+    let ks = match c.kind {
+        CellKind::Tet => &mut s.tet,
+        CellKind::Pyramid => &mut s.pyramid,
+        CellKind::Prism => &mut s.prism,
+        CellKind::Hex => &mut s.hex,
+    };
+    ks.count += 1;
+    let Some((p, valid)) = pv else {
+        s.num_skipped += 1;
+        return;
+    };
+    let q = cell_quality_given_validity(c.kind, p, valid);
+    ks.scaled_jacobian.add(q.scaled_jacobian);
+    ks.skewness.add(q.skewness);
+    if !q.valid {
+        ks.inverted += 1;
+        s.num_inverted += 1;
+        if s.inverted.len() < MAX_LISTED {
+            s.inverted.push(c);
         }
-        if let Some(r) = q.rho {
-            s.prism_rho.add(r);
-            if r < RHO_LOW {
-                s.prism_rho_low += 1;
-            }
+    }
+    if c.kind == CellKind::Prism && q.skewness > SKEWNESS_POOR {
+        s.prism_skew_poor += 1;
+    }
+    if let Some(r) = q.rho {
+        s.prism_rho.add(r);
+        if r < RHO_LOW {
+            s.prism_rho_low += 1;
         }
-        if let Some((lo, hi)) = q.dihedral_deg {
-            s.tet_dihedral_min_deg.add(lo);
-            s.tet_dihedral_max_deg.add(hi);
-        }
+    }
+    if let Some((lo, hi)) = q.dihedral_deg {
+        s.tet_dihedral_min_deg.add(lo);
+        s.tet_dihedral_max_deg.add(hi);
+    }
+}
+
+/// Merges per-chunk summaries (in global cell order) and sets the fractions.
+pub(crate) fn merge_summaries(parts: &[QualitySummary]) -> QualitySummary {
+    let mut s = empty_summary();
+    for p in parts {
+        s.merge(p);
+    }
+    if s.prism.count > 0 {
+        s.prism_rho_low_fraction = s.prism_rho_low as f64 / s.prism.count as f64;
+        s.prism_skew_poor_fraction = s.prism_skew_poor as f64 / s.prism.count as f64;
     }
     s
 }
@@ -626,6 +715,58 @@ mod tests {
             [1.0, 1.0, 1.0],
             [0.0, 1.0, 1.0],
         ]
+    }
+
+    /// The reference: skewness face by face, one normalisation per corner.
+    fn skewness_face_by_face(kind: CellKind, p: &[[f64; 3]]) -> f64 {
+        let mut s: f64 = 0.0;
+        for f in descriptor(kind).faces {
+            let pts: Vec<[f64; 3]> = f.iter().map(|&lv| p[lv]).collect();
+            let v = match face_cos_range_slow(&pts) {
+                Some((cmin, cmax)) => skewness_from_cos_range(pts.len(), cmin, cmax),
+                None => 1.0,
+            };
+            s = s.max(v);
+        }
+        s
+    }
+
+    #[test]
+    fn grouped_skewness_and_two_acos_dihedrals_equal_the_per_face_values_bit_for_bit() {
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let kinds = [CellKind::Tet, CellKind::Pyramid, CellKind::Prism, CellKind::Hex];
+        let refs: [Vec<[f64; 3]>; 4] =
+            [regular_tet().to_vec(), pyramid().to_vec(), right_prism(0.3).to_vec(), cube().to_vec()];
+        for trial in 0..4000 {
+            let k = trial % 4;
+            let amp = [0.01, 0.3, 1.0][trial % 3];
+            let p: Vec<[f64; 3]> = refs[k]
+                .iter()
+                .map(|q| [q[0] + amp * (rnd() - 0.5), q[1] + amp * (rnd() - 0.5), q[2] + amp * (rnd() - 0.5)])
+                .collect();
+            let a = equiangle_skewness(kinds[k], &p);
+            let b = skewness_face_by_face(kinds[k], &p);
+            assert_eq!(a.to_bits(), b.to_bits(), "{:?} {p:?}", kinds[k]);
+            if kinds[k] == CellKind::Tet {
+                let q: [[f64; 3]; 4] = [p[0], p[1], p[2], p[3]];
+                let (lo, hi) = tet_dihedral_min_max(&q);
+                let all = tet_dihedral_angles(&q);
+                let (rlo, rhi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+                assert_eq!((lo.to_bits(), hi.to_bits()), (rlo.to_bits(), rhi.to_bits()));
+            }
+        }
+        // a zero-length edge: skewness 1; a degenerate tet face: angles 0 at its edges
+        let mut p = right_prism(0.3).to_vec();
+        p[1] = p[0];
+        assert_eq!(equiangle_skewness(CellKind::Prism, &p), 1.0);
+        let flat = [[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 1.0]];
+        assert_eq!(tet_dihedral_min_max(&flat).0, 0.0);
     }
 
     #[test]

@@ -98,6 +98,60 @@ impl VolumeTopology {
 /// vertex id, then sorted by key. Returns the cells skipped because a vertex id is out of range.
 /// Scratch memory: 8 bytes per cell face plus one offset per point.
 pub fn visit_faces(mesh: &VolumeMesh, mut visit: impl FnMut(&[CellFace])) -> Vec<CellRef> {
+    let b = bucket_faces(mesh);
+    visit_buckets(mesh, &b, 0..mesh.points.len(), &mut visit);
+    b.skipped_cells
+}
+
+/// Faces per task of [`par_fold_faces`] (about; a task always takes whole buckets).
+const FACE_TASK: u64 = 1 << 16;
+
+/// The parallel form of [`visit_faces`]: the buckets (smallest vertex ids) are cut into
+/// consecutive ranges of about [`FACE_TASK`] faces, fixed by the mesh alone; each range folds
+/// its faces, in the order of [`visit_faces`], into its own accumulator from `init`. Returns
+/// the accumulators in range order (so concatenating their results gives exactly the serial
+/// order, for any thread count) and the skipped cells.
+pub fn par_fold_faces<A: Send>(
+    mesh: &VolumeMesh,
+    init: impl Fn() -> A + Sync,
+    fold: impl Fn(&mut A, &[CellFace]) + Sync,
+) -> (Vec<A>, Vec<CellRef>) {
+    use rayon::prelude::*;
+    let b = bucket_faces(mesh);
+    let np = mesh.points.len();
+    let mut cuts = vec![0usize];
+    let mut next = FACE_TASK;
+    for v in 0..np {
+        if b.offsets[v + 1] >= next {
+            cuts.push(v + 1);
+            next = b.offsets[v + 1] + FACE_TASK;
+        }
+    }
+    if *cuts.last().unwrap_or(&0) != np {
+        cuts.push(np);
+    }
+    let ranges: Vec<(usize, usize)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
+    let accs = ranges
+        .par_iter()
+        .map(|&(lo, hi)| {
+            let mut acc = init();
+            visit_buckets(mesh, &b, lo..hi, &mut |uses: &[CellFace]| fold(&mut acc, uses));
+            acc
+        })
+        .collect();
+    (accs, b.skipped_cells)
+}
+
+/// Cell faces bucketed by their smallest vertex id (a counting sort).
+struct FaceBuckets {
+    /// `offsets[v]..offsets[v + 1]` = the entries of bucket `v`.
+    offsets: Vec<u64>,
+    /// `(global cell index << 3) | local face`.
+    entries: Vec<u64>,
+    skipped_cells: Vec<CellRef>,
+}
+
+fn bucket_faces(mesh: &VolumeMesh) -> FaceBuckets {
     let np = mesh.points.len();
     let kinds = [CellKind::Tet, CellKind::Pyramid, CellKind::Prism, CellKind::Hex];
     let mut skipped_cells = Vec::new();
@@ -139,8 +193,11 @@ pub fn visit_faces(mesh: &VolumeMesh, mut visit: impl FnMut(&[CellFace])) -> Vec
         entries[fill[m as usize] as usize] = e;
         fill[m as usize] += 1;
     });
-    drop(fill);
+    FaceBuckets { offsets, entries, skipped_cells }
+}
 
+/// Visits the faces of buckets `vs` in order (see [`visit_faces`]).
+fn visit_buckets(mesh: &VolumeMesh, b: &FaceBuckets, vs: std::ops::Range<usize>, visit: &mut dyn FnMut(&[CellFace])) {
     let decode = |e: u64| -> CellFace {
         let cell = mesh.cell_at((e >> 3) as usize).unwrap_or(CellRef { kind: CellKind::Tet, index: u32::MAX });
         CellFace { cell, local_face: (e & 7) as u8 }
@@ -153,13 +210,13 @@ pub fn visit_faces(mesh: &VolumeMesh, mut visit: impl FnMut(&[CellFace])) -> Vec
     };
     let mut bucket: Vec<(FaceKey, u64)> = Vec::new();
     let mut row: Vec<CellFace> = Vec::new();
-    for v in 0..np {
-        let (a, b) = (offsets[v] as usize, offsets[v + 1] as usize);
-        if a == b {
+    for v in vs {
+        let (lo, hi) = (b.offsets[v] as usize, b.offsets[v + 1] as usize);
+        if lo == hi {
             continue;
         }
         bucket.clear();
-        bucket.extend(entries[a..b].iter().map(|&e| (key_of(e), e)));
+        bucket.extend(b.entries[lo..hi].iter().map(|&e| (key_of(e), e)));
         bucket.sort_unstable();
         let mut i = 0;
         while i < bucket.len() {
@@ -173,7 +230,6 @@ pub fn visit_faces(mesh: &VolumeMesh, mut visit: impl FnMut(&[CellFace])) -> Vec
             i = j;
         }
     }
-    skipped_cells
 }
 
 impl VolumeTopology {

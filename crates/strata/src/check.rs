@@ -1,10 +1,11 @@
 //! `strata check` of a volume mesh: validity and conformity
 //! ([`strata_mesh::check::check_volume`]) plus the quality summary
-//! ([`strata_mesh::quality::summarize`]).
+//! ([`strata_mesh::quality::summarize`]), computed in one fused pass
+//! ([`strata_mesh::check::check_volume_with_quality`]).
 
 use serde_json::{json, Value};
-use strata_mesh::check::{check_volume, VolumeReport};
-use strata_mesh::quality::{summarize, QualitySummary, Stats};
+use strata_mesh::check::{check_volume_with_quality, VolumeReport};
+use strata_mesh::quality::{QualitySummary, Stats};
 use strata_mesh::VolumeMesh;
 
 /// The verdict on a volume mesh.
@@ -18,7 +19,8 @@ pub struct VolumeCheck {
 
 /// Checks a volume mesh.
 pub fn volume_check(mesh: &VolumeMesh) -> VolumeCheck {
-    VolumeCheck { report: check_volume(mesh), quality: summarize(mesh) }
+    let (report, quality) = check_volume_with_quality(mesh);
+    VolumeCheck { report, quality }
 }
 
 /// `min`, `max`, `mean` of a [`Stats`] as JSON (`null` when empty).

@@ -295,11 +295,40 @@ fn surface_reports() {
 }
 
 #[test]
-fn larger_block_is_fast_enough() {
-    // 2·40³ = 128k prisms; a smoke test of the O(n log n) path (see benches for 10M)
-    let m = shapes::prism_block([40, 40, 40], [0.0; 3], [1.0; 3]);
-    let t = std::time::Instant::now();
+fn larger_block_uses_several_face_ranges_and_matches_the_serial_order() {
+    // 2·24³ = 27,648 prisms, 138,240 cell faces: several ranges of `par_fold_faces`.
+    let n = 24;
+    let m = shapes::prism_block([n, n, n], [0.0; 3], [1.0; 3]);
     let r = check_volume(&m);
-    assert!(r.is_valid());
-    assert!(t.elapsed().as_secs_f64() < 20.0);
+    assert!(r.is_valid(), "{r}");
+    // per side n² quads (x, y sides: 2 triangles' worth of prism sides) or 2n² triangles (z)
+    assert_eq!(r.num_boundary_faces, 4 * n * n + 2 * 2 * n * n);
+    let mut serial: Vec<Vec<CellFace>> = Vec::new();
+    crate::volume_topology::visit_faces(&m, |u| serial.push(u.to_vec()));
+    let (parts, skipped) =
+        crate::volume_topology::par_fold_faces(&m, Vec::new, |a: &mut Vec<Vec<CellFace>>, u| a.push(u.to_vec()));
+    assert!(skipped.is_empty());
+    assert!(parts.len() > 1, "one range only");
+    assert_eq!(parts.concat(), serial);
+}
+
+#[test]
+fn fused_check_equals_the_separate_check_and_summary() {
+    use crate::quality::summarize;
+    let mut meshes = vec![hybrid(), shapes::prism_block([6, 5, 4], [0.0; 3], [1.0; 3])];
+    // an inverted prism, a repeated vertex, a non-finite point and an out-of-range id
+    let mut bad = shapes::prism_block([5, 5, 5], [0.0; 3], [1.0; 3]);
+    let top = bad.prisms[3][3];
+    bad.points[top.idx()][2] = -0.5;
+    bad.prisms[7][1] = bad.prisms[7][0];
+    let p = bad.prisms[20][4];
+    bad.points[p.idx()][0] = f64::NAN;
+    bad.prisms[30][2] = VertexId(1_000_000);
+    meshes.push(bad);
+    for m in &meshes {
+        let (r, q) = check_volume_with_quality(m);
+        assert_eq!(r, check_volume(m));
+        assert_eq!(q, summarize(m));
+    }
+    assert!(!check_volume(&meshes[2]).is_valid());
 }
