@@ -120,6 +120,47 @@ pub fn orient3d(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign 
     Sign::of(-robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
 }
 
+/// Relative error bound of the semi-static filter of [`orient3d_filtered`]: the determinant
+/// of the differences to `d`, evaluated in double precision as Shewchuk's `orient3d` does, is
+/// within `(7 + 56ε)ε · permanent` of the exact one (Shewchuk 1997, §4.3, bound A), and the
+/// permanent is at most `6 · mx · my · mz` with `mx, my, mz` the largest absolute coordinate
+/// differences per axis. `48ε` (ε = 2⁻⁵³) covers `42ε` with room for the rounding of the
+/// bound itself.
+const O3D_SEMI_STATIC: f64 = 48.0 * f64::EPSILON * 0.5;
+/// Smallest / largest per-axis difference for which the filter's bound holds (no underflow or
+/// overflow in the products; the limits of geogram's generated orient_3d filter).
+const O3D_FILTER_MIN: f64 = 1.632_880_184_967_483e-98;
+const O3D_FILTER_MAX: f64 = 5.599_361_855_444_509e101;
+
+/// [`orient3d`] with a semi-static floating-point filter in front (inlined): the determinant
+/// in double precision and an error bound from the coordinate magnitudes decide the sign
+/// when it is certain; otherwise the adaptive exact [`orient3d`] runs. Always returns the
+/// same sign as [`orient3d`] (the filter only decides when the sign is certain), including
+/// for non-finite input (which goes to the fallback).
+#[inline]
+pub fn orient3d_filtered(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
+    let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
+    let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
+    let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
+    // Shewchuk's expression (positive when d is below a, b, c)
+    let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
+    let mx = adx.abs().max(bdx.abs()).max(cdx.abs());
+    let my = ady.abs().max(bdy.abs()).max(cdy.abs());
+    let mz = adz.abs().max(bdz.abs()).max(cdz.abs());
+    let lo = mx.min(my).min(mz);
+    let hi = mx.max(my).max(mz);
+    if lo >= O3D_FILTER_MIN && hi <= O3D_FILTER_MAX {
+        let eps = O3D_SEMI_STATIC * (mx * my * mz);
+        if det > eps {
+            return Sign::Negative;
+        }
+        if det < -eps {
+            return Sign::Positive;
+        }
+    }
+    orient3d(a, b, c, d)
+}
+
 /// Exact in-circle test: `Positive` when `d` is strictly inside the circle through the
 /// counter-clockwise triangle `a, b, c` (sign reversed for a clockwise triangle).
 #[inline]

@@ -270,3 +270,58 @@ proptest! {
         }
     }
 }
+
+/// The filtered orient3d gives the exact sign on near-degenerate inputs: points a few ulps off
+/// a plane, on it, at tiny and huge scales, and with non-finite coordinates.
+#[test]
+fn orient3d_filtered_matches_exact_near_degenerate() {
+    let mut n = 0;
+    for scale in [1e-200, 1e-100, 1e-20, 1.0, 1e20, 1e100, 1e150] {
+        for i in 0..40 {
+            let t = i as f64 * 0.173;
+            let a = [0.1 * scale, 0.2 * scale, 0.3 * scale];
+            let b = [(1.0 + t) * scale, 0.7 * scale, 0.1 * scale];
+            let c = [0.4 * scale, (1.3 - 0.5 * t) * scale, 0.9 * scale];
+            for (u, v) in [(0.3, 0.4), (0.25, 0.125), (1.0 / 3.0, 0.5), (2.0, -1.0)] {
+                // a point on the plane of a, b, c (up to rounding), then nudged by ulps
+                let mut d = [0.0; 3];
+                for k in 0..3 {
+                    d[k] = a[k] + u * (b[k] - a[k]) + v * (c[k] - a[k]);
+                }
+                for k in 0..3 {
+                    for step in [-2i64, -1, 0, 1, 2] {
+                        let mut e = d;
+                        e[k] = f64::from_bits((e[k].to_bits() as i64 + step) as u64);
+                        assert_eq!(
+                            orient3d_filtered(&a, &b, &c, &e),
+                            orient3d(&a, &b, &c, &e),
+                            "{a:?} {b:?} {c:?} {e:?}"
+                        );
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(n > 1000);
+    let o = [0.0; 3];
+    assert_eq!(orient3d_filtered(&o, &X, &Y, &Z), Sign::Positive);
+    assert_eq!(orient3d_filtered(&o, &Y, &X, &Z), Sign::Negative);
+    assert_eq!(orient3d_filtered(&o, &X, &Y, &[0.3, 0.7, 0.0]), Sign::Zero);
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let d = [0.2, bad, 0.5];
+        assert_eq!(orient3d_filtered(&o, &X, &Y, &d), orient3d(&o, &X, &Y, &d));
+    }
+}
+
+proptest! {
+    #[test]
+    fn orient3d_filtered_is_orient3d(a in pt(), b in pt(), c in pt(), d in pt(), s in -8i32..8) {
+        let f = 10f64.powi(s * 12);
+        let (a, b, c, d) = (a.map(|x| x * f), b.map(|x| x * f), c.map(|x| x * f), d.map(|x| x * f));
+        prop_assert_eq!(orient3d_filtered(&a, &b, &c, &d), orient3d(&a, &b, &c, &d));
+        // coplanar by construction (exactly representable combination)
+        let e = [a[0] + (b[0] - a[0]) * 0.5, a[1] + (b[1] - a[1]) * 0.5, a[2] + (b[2] - a[2]) * 0.5];
+        prop_assert_eq!(orient3d_filtered(&a, &b, &c, &e), orient3d(&a, &b, &c, &e));
+    }
+}
