@@ -28,7 +28,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 use rayon::prelude::*;
 use strata_mesh::geom::{cross, dot, sub};
 use strata_mesh::SurfaceMesh;
-use strata_predicates::{orient3d, Sign};
+use strata_predicates::{orient3d_filtered as orient3d, Sign};
 use strata_spatial::{
     closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, Bvh, TriBvh,
 };

@@ -8,7 +8,7 @@
 //! node, at the bottom face F and at the top face F'.
 
 use strata_mesh::geom::{dot, normalize, sub};
-use strata_predicates::{orient3d, Sign};
+use strata_predicates::{orient3d_filtered as orient3d, Sign};
 
 /// The 12 positively oriented sub-tetrahedra of the reference prism (every 4-subset of its six
 /// vertices except the three lateral quads). All positive ⇔ every one of the six 3-tet

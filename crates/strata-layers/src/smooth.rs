@@ -129,13 +129,16 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             smoothable[i] = true;
         }
     }
-    let mut next = front.node_dir.clone();
     // Active set: a node is revisited only while it or a neighbour still changes by more than
-    // SMOOTH_TOL (Jacobi semantics are kept: every update reads the previous iterate).
+    // SMOOTH_TOL (Jacobi semantics are kept: every update reads the previous iterate). Each
+    // iteration updates only the work list (the changed nodes and their neighbours), so its
+    // cost follows the part of the front still moving, not the whole front.
     // The sweep starts at the non-flat nodes; flat ones join when a neighbour changes.
     let mut changed: Vec<bool> = (0..nn).map(|i| smoothable[i] && front.node_class[i] != NodeClass::Flat).collect();
-    let mut changed_next = vec![false; nn];
-    let mut change = vec![0.0_f64; nn];
+    let mut changed_list: Vec<u32> = (0..nn as u32).filter(|&i| changed[i as usize]).collect();
+    let mut in_work = vec![false; nn];
+    let mut work: Vec<u32> = Vec::new();
+    let mut res: Vec<([f64; 3], bool, f64)> = Vec::new();
     let min_chunk = 1024;
     // One Jacobi update of node i from the iterate `dirs` and its change flags:
     // (new direction, changed by more than the tolerance, 1 − cos(change)).
@@ -170,25 +173,43 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
     let iters = t.direction_smoothing_iters;
     let mut converged = false;
     for _ in 0..iters.min(GLOBAL_ITERS) {
+        // the nodes `update` does not skip: smoothable, and changed or next to a changed node
+        work.clear();
+        for &c in &changed_list {
+            let c = c as usize;
+            for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
+                if smoothable[j] && !in_work[j] {
+                    in_work[j] = true;
+                    work.push(j as u32);
+                }
+            }
+        }
+        work.sort_unstable();
         {
-            let dirs = &front.node_dir;
-            let changed = &changed;
-            let smoothable = &smoothable;
-            let fr = &*front;
+            let (dirs, changed, smoothable, fr) = (&front.node_dir, &changed, &smoothable, &*front);
             // Jacobi: each node reads only the previous iterate, so the parallel sweep is
             // deterministic (no reduction order enters the result).
-            next.par_iter_mut()
-                .zip(changed_next.par_iter_mut())
-                .zip(change.par_iter_mut())
-                .enumerate()
+            work.par_iter()
                 .with_min_len(min_chunk)
-                .for_each(|(i, ((nx, cn), ch))| {
-                    (*nx, *cn, *ch) = update(i, dirs, changed, smoothable, fr);
-                });
+                .map(|&i| update(i as usize, dirs, changed, smoothable, fr))
+                .collect_into_vec(&mut res);
         }
-        std::mem::swap(&mut front.node_dir, &mut next);
-        std::mem::swap(&mut changed, &mut changed_next);
-        if change.iter().all(|&c| c <= SMOOTH_TOL) {
+        for &c in &changed_list {
+            changed[c as usize] = false;
+        }
+        changed_list.clear();
+        let mut done = true;
+        for (&i, &(d, cn, ch)) in work.iter().zip(&res) {
+            let i = i as usize;
+            in_work[i] = false;
+            front.node_dir[i] = d;
+            if cn {
+                changed[i] = true;
+                changed_list.push(i as u32);
+            }
+            done &= ch <= SMOOTH_TOL;
+        }
+        if done {
             converged = true;
             break;
         }
@@ -200,7 +221,6 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             smoothable[i] &= near_concave[i];
         }
         let list: Vec<usize> = (0..nn).filter(|&i| smoothable[i]).collect();
-        let mut res: Vec<([f64; 3], bool, f64)> = Vec::with_capacity(list.len());
         for it in GLOBAL_ITERS..iters {
             {
                 let (dirs, changed, smoothable, fr) = (&front.node_dir, &changed, &smoothable, &*front);
