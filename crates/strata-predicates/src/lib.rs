@@ -144,13 +144,32 @@ pub fn orient3d_filtered(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3])
     let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
     // Shewchuk's expression (positive when d is below a, b, c)
     let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
-    let mx = adx.abs().max(bdx.abs()).max(cdx.abs());
-    let my = ady.abs().max(bdy.abs()).max(cdy.abs());
-    let mz = adz.abs().max(bdz.abs()).max(cdz.abs());
-    let lo = mx.min(my).min(mz);
-    let hi = mx.max(my).max(mz);
+    // plain comparisons (not f64::max/min, which handle NaN at extra cost): a NaN input makes
+    // `det` NaN, which fails both sign tests below and goes to the fallback anyway
+    #[inline(always)]
+    fn mx(a: f64, b: f64) -> f64 {
+        if a > b {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn mn(a: f64, b: f64) -> f64 {
+        if a < b {
+            a
+        } else {
+            b
+        }
+    }
+    let ex = mx(mx(adx.abs(), bdx.abs()), cdx.abs());
+    let ey = mx(mx(ady.abs(), bdy.abs()), cdy.abs());
+    let ez = mx(mx(adz.abs(), bdz.abs()), cdz.abs());
+    let lo = mn(mn(ex, ey), ez);
+    let hi = mx(mx(ex, ey), ez);
+    // `lo`/`hi` are NaN-free only when the differences are; NaN fails these tests too
     if lo >= O3D_FILTER_MIN && hi <= O3D_FILTER_MAX {
-        let eps = O3D_SEMI_STATIC * (mx * my * mz);
+        let eps = O3D_SEMI_STATIC * (ex * ey * ez);
         if det > eps {
             return Sign::Negative;
         }
@@ -159,6 +178,50 @@ pub fn orient3d_filtered(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3])
         }
     }
     orient3d(a, b, c, d)
+}
+
+/// Whether [`orient3d`]`(p[t[0]], p[t[1]], p[t[2]], p[t[3]])` is `Positive` for every `t` in
+/// `tets` (e.g. the sub-tetrahedra of a cell with corners `p`); exact. One semi-static
+/// bound serves every determinant: any coordinate difference between points of `p` is at
+/// most the extent of their bounding box on that axis, so the bound of [`orient3d_filtered`]
+/// computed from the three extents holds for each tetrahedron; a determinant within it goes
+/// to the exact [`orient3d`]. Indices must be in range (panics otherwise, like slicing).
+pub fn orient3d_all_positive(p: &[[f64; 3]], tets: &[[usize; 4]]) -> bool {
+    let Some(first) = p.first() else { return tets.is_empty() };
+    let (mut lo, mut hi) = (*first, *first);
+    for q in p {
+        for k in 0..3 {
+            if q[k] < lo[k] {
+                lo[k] = q[k];
+            }
+            if q[k] > hi[k] {
+                hi[k] = q[k];
+            }
+        }
+    }
+    let (ex, ey, ez) = (hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    let e_lo = if ex < ey { ex } else { ey };
+    let e_lo = if e_lo < ez { e_lo } else { ez };
+    let e_hi = if ex > ey { ex } else { ey };
+    let e_hi = if e_hi > ez { e_hi } else { ez };
+    // NaN extents fail the range test: every determinant then goes to the exact predicate
+    let eps =
+        if e_lo >= O3D_FILTER_MIN && e_hi <= O3D_FILTER_MAX { O3D_SEMI_STATIC * (ex * ey * ez) } else { f64::NAN };
+    tets.iter().all(|t| {
+        let (a, b, c, d) = (&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]);
+        let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
+        let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
+        let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
+        // Shewchuk's expression (negative when d is on the positive side of a, b, c)
+        let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
+        if det < -eps {
+            true
+        } else if det > eps {
+            false
+        } else {
+            orient3d(a, b, c, d) == Sign::Positive
+        }
+    })
 }
 
 /// Exact in-circle test: `Positive` when `d` is strictly inside the circle through the

@@ -325,3 +325,56 @@ proptest! {
         prop_assert_eq!(orient3d_filtered(&a, &b, &c, &e), orient3d(&a, &b, &c, &e));
     }
 }
+
+/// The shared-bound test over several tetrahedra agrees with one exact orient3d per
+/// tetrahedron, on prisms whose top corners are nudged by ulps through coplanar positions.
+#[test]
+fn orient3d_all_positive_matches_per_tet_exact() {
+    let tets: [[usize; 4]; 6] = [[0, 1, 2, 3], [0, 1, 2, 4], [0, 3, 1, 5], [1, 2, 3, 4], [0, 2, 3, 4], [2, 3, 4, 5]];
+    let mut n = 0;
+    for scale in [1e-150, 1e-3, 1.0, 7.5e4, 1e120] {
+        for i in 0..30 {
+            let t = i as f64 * 0.21;
+            let mut p = [
+                [0.0, 0.0, 0.0],
+                [1.0, 0.1 * t, 0.0],
+                [0.2, 1.0, 0.05 * t],
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.3],
+                [0.3, 1.0 - 0.1 * t, 0.4],
+            ];
+            // corner 3 on the plane of 0, 1, 2 (up to rounding), then nudged
+            p[3] = [0.5 * (p[1][0] + p[2][0]), 0.5 * (p[1][1] + p[2][1]), 0.5 * (p[1][2] + p[2][2])];
+            for q in &mut p {
+                *q = q.map(|x| x * scale);
+            }
+            for k in 0..3 {
+                for step in -3i64..=3 {
+                    let mut r = p;
+                    r[3][k] = f64::from_bits((r[3][k].to_bits() as i64 + step) as u64);
+                    let want = tets.iter().all(|t| orient3d(&r[t[0]], &r[t[1]], &r[t[2]], &r[t[3]]) == Sign::Positive);
+                    assert_eq!(orient3d_all_positive(&r, &tets), want, "{r:?}");
+                    for t in &tets {
+                        let one = orient3d(&r[t[0]], &r[t[1]], &r[t[2]], &r[t[3]]) == Sign::Positive;
+                        assert_eq!(orient3d_all_positive(&r, &[*t]), one);
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(n > 1000);
+    let bad = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, f64::NAN]];
+    assert!(!orient3d_all_positive(&bad, &[[0, 1, 2, 3]]));
+    assert!(orient3d_all_positive(&[], &[]));
+}
+
+proptest! {
+    #[test]
+    fn orient3d_all_positive_is_per_tet(a in pt(), b in pt(), c in pt(), d in pt(), e in pt()) {
+        let p = [a, b, c, d, e];
+        for t in [[0usize, 1, 2, 3], [0, 1, 2, 4], [1, 2, 3, 4], [4, 3, 2, 0]] {
+            prop_assert_eq!(orient3d_all_positive(&p, &[t]), orient3d(&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]) == Sign::Positive);
+        }
+    }
+}
