@@ -8,7 +8,7 @@
 //! node, at the bottom face F and at the top face F'.
 
 use strata_mesh::geom::{dot, normalize, sub};
-use strata_predicates::{orient3d_filtered as orient3d, Sign};
+use strata_predicates::{orient3d_all_positive, orient3d_filtered as orient3d, Sign};
 
 /// The 12 positively oriented sub-tetrahedra of the reference prism (every 4-subset of its six
 /// vertices except the three lateral quads). All positive ⇔ every one of the six 3-tet
@@ -33,7 +33,8 @@ pub const PYRAMID_SUBTETS: [[usize; 4]; 4] = [[0, 1, 2, 4], [0, 2, 3, 4], [0, 1,
 
 #[inline]
 fn all_positive(p: &[[f64; 3]], tets: &[[usize; 4]]) -> bool {
-    tets.iter().all(|t| orient3d(&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]) == Sign::Positive)
+    // exact; one semi-static bound for all the cell's sub-tetrahedra in front of orient3d
+    orient3d_all_positive(p, tets)
 }
 
 /// Exact validity of a prism in the `strata_mesh::cell::PRISM` numbering.

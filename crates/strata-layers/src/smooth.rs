@@ -171,8 +171,14 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             }
         };
     let iters = t.direction_smoothing_iters;
-    let mut converged = false;
-    for _ in 0..iters.min(GLOBAL_ITERS) {
+    for it in 0..iters {
+        if it == GLOBAL_ITERS {
+            // Later iterations only near strongly concave nodes (the others keep their
+            // direction and count as unchanged).
+            for i in 0..nn {
+                smoothable[i] &= near_concave[i];
+            }
+        }
         // the nodes `update` does not skip: smoothable, and changed or next to a changed node
         work.clear();
         for &c in &changed_list {
@@ -184,7 +190,17 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
                 }
             }
         }
-        work.sort_unstable();
+        // in node order: a scan of the marks when the list is dense, a sort when it is sparse
+        if work.len() > nn / 8 {
+            work.clear();
+            work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
+            in_work.iter_mut().for_each(|m| *m = false);
+        } else {
+            for &j in &work {
+                in_work[j as usize] = false;
+            }
+            work.sort_unstable();
+        }
         {
             let (dirs, changed, smoothable, fr) = (&front.node_dir, &changed, &smoothable, &*front);
             // Jacobi: each node reads only the previous iterate, so the parallel sweep is
@@ -201,7 +217,6 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
         let mut done = true;
         for (&i, &(d, cn, ch)) in work.iter().zip(&res) {
             let i = i as usize;
-            in_work[i] = false;
             front.node_dir[i] = d;
             if cn {
                 changed[i] = true;
@@ -210,37 +225,7 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             done &= ch <= SMOOTH_TOL;
         }
         if done {
-            converged = true;
             break;
-        }
-    }
-    if !converged && iters > GLOBAL_ITERS {
-        // Later iterations only near strongly concave nodes: the same Jacobi update over the
-        // compact list of those nodes (the others keep their direction and count as unchanged).
-        for i in 0..nn {
-            smoothable[i] &= near_concave[i];
-        }
-        let list: Vec<usize> = (0..nn).filter(|&i| smoothable[i]).collect();
-        for it in GLOBAL_ITERS..iters {
-            {
-                let (dirs, changed, smoothable, fr) = (&front.node_dir, &changed, &smoothable, &*front);
-                list.par_iter()
-                    .with_min_len(min_chunk)
-                    .map(|&i| update(i, dirs, changed, smoothable, fr))
-                    .collect_into_vec(&mut res);
-            }
-            if it == GLOBAL_ITERS {
-                changed.iter_mut().for_each(|c| *c = false);
-            }
-            let mut done = true;
-            for (&i, &(d, cn, ch)) in list.iter().zip(&res) {
-                front.node_dir[i] = d;
-                changed[i] = cn;
-                done &= ch <= SMOOTH_TOL;
-            }
-            if done {
-                break;
-            }
         }
     }
 }
