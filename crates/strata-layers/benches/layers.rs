@@ -5,6 +5,11 @@
 //! Besides wall time it prints the CPU time of the process (sum over its threads, from
 //! `/proc/self/task/*/schedstat`), which is far less sensitive to other load on the machine.
 //! `LAYERS_BENCH_NO_SUMMARY=1` skips the (slow) quality summary, e.g. for profiling.
+//!
+//! `LAYERS_BENCH_LINEARITY=1` instead prints the cost per wall triangle and layer (figures, not
+//! asserted): ONERA M6 fine at 5, 10 and 20 layers, ONERA M6 coarse and A319 fine (122k
+//! triangles) at 20, each with its CPU time, prisms per CPU-second and nanoseconds per
+//! (wall triangle × layer built). A linear cost shows as about the same ns per triangle-layer.
 
 /// On-CPU time of all threads of this process in seconds (Linux; `None` elsewhere).
 fn cpu_seconds() -> Option<f64> {
@@ -19,7 +24,53 @@ fn cpu_seconds() -> Option<f64> {
 #[path = "../tests/support/mod.rs"]
 mod support;
 
+/// One linearity row: `(label, path, h0 or None for the default, layers)`.
+fn linearity_row(label: &str, path: &str, h0: Option<f64>, n: u32) {
+    if !std::path::Path::new(path).exists() {
+        println!("| {label} | SKIPPED: {path} not found |");
+        return;
+    }
+    let s = support::read_stl(path);
+    let p = strata_layers::LayerParams { first_height: h0, num_layers: n, ..Default::default() };
+    let walls = vec![true; s.patches.len()];
+    let c0 = cpu_seconds();
+    let t = std::time::Instant::now();
+    match strata_layers::generate_layers(&s, &walls, &p) {
+        Ok(out) => {
+            let dt = t.elapsed().as_secs_f64();
+            let cpu = c0.zip(cpu_seconds()).map(|(a, b)| b - a).unwrap_or(f64::NAN);
+            let tris = out.mesh.bnd_tris.len();
+            // triangle-layers actually built: one cell per face and layer
+            let cells = out.mesh.num_cells();
+            println!(
+                "| {label} | {tris} | {n} | {:.2} | {} | {cells} | {cpu:.2} | {dt:.2} | {:.0} | {:.0} |",
+                out.stats.mean_layers,
+                out.stats.num_prisms,
+                out.stats.num_prisms as f64 / cpu,
+                cpu * 1e9 / cells.max(1) as f64
+            );
+        }
+        Err(e) => println!("| {label} | error: {e} |"),
+    }
+}
+
+fn linearity() {
+    let g = support::GEOMETRY;
+    let fine = format!("{g}/onera_m6/onera_m6_full_fine.stl");
+    println!("| case | wall triangles | layers | mean layers | prisms | cells | cpu s | wall s | prisms per cpu-s | cpu ns per cell (triangle-layer) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for n in [5, 10, 20] {
+        linearity_row(&format!("onera_m6_fine h0 0.05 x{n}"), &fine, Some(0.05), n);
+    }
+    linearity_row("onera_m6_coarse h0 0.05 x20", &format!("{g}/onera_m6/onera_m6_full_coarse.stl"), Some(0.05), 20);
+    linearity_row("a319_fine default h0 x20", &format!("{g}/a319_wing_body_tail/a319_fine.stl"), None, 20);
+}
+
 fn main() {
+    if std::env::var_os("LAYERS_BENCH_LINEARITY").is_some() {
+        linearity();
+        return;
+    }
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
     let path =
         args.first().cloned().unwrap_or_else(|| format!("{}/onera_m6/onera_m6_full_fine.stl", support::GEOMETRY));
