@@ -73,23 +73,26 @@ impl FrontGeometry {
             .map(|t| tri_shape_normal(pos[t[0].idx()], pos[t[1].idx()], pos[t[2].idx()]))
             .unzip_into_vecs(&mut out.face_shape, &mut out.face_normal);
         let normals = &out.face_normal;
-        let edge = |f: usize, e: usize| -> Option<(f64, f64)> {
+        // an interior edge is taken from its lower face (each once)
+        let owns_edge = |f: usize, e: usize| {
             let adj = front.face_adj[f][e];
-            if adj == u32::MAX {
-                return None;
-            }
+            adj != u32::MAX && (adj / 3) as usize >= f
+        };
+        let edge = |f: usize, e: usize| -> (f64, f64) {
+            let adj = front.face_adj[f][e];
             let g = (adj / 3) as usize;
-            if g < f {
-                return None; // each interior edge once
-            }
             let t = front.faces[f];
             let (a, b) = (t[e].idx(), t[(e + 1) % 3].idx());
             let eg = (adj % 3) as usize;
             let r2 = front.faces[g][(eg + 2) % 3].idx();
-            Some((fluid_angle(pos[a], pos[r2], normals[f], normals[g]), norm(sub(pos[a], pos[b]))))
+            (fluid_angle(pos[a], pos[r2], normals[f], normals[g]), norm(sub(pos[a], pos[b])))
         };
-        let edges: Vec<[Option<(f64, f64)>; 3]> =
-            (0..nf).into_par_iter().with_min_len(4096).map(|f| [edge(f, 0), edge(f, 1), edge(f, 2)]).collect();
+        // (fluid angle, length) of the owned edges, in face and edge order
+        let edges: Vec<(f64, f64)> = (0..nf)
+            .into_par_iter()
+            .with_min_len(4096)
+            .flat_map_iter(|f| (0..3).filter(move |&e| owns_edge(f, e)).map(move |e| edge(f, e)))
+            .collect();
         out.beta.clear();
         out.beta.resize(nn, 0.0);
         out.phi_min.clear();
@@ -99,9 +102,13 @@ impl FrontGeometry {
         out.spacing.clear();
         out.spacing.resize(nn, 0.0);
         let mut count = vec![0u32; nn];
+        let mut next_edge = edges.iter();
         for (f, t) in front.faces.iter().enumerate() {
             for e in 0..3 {
-                let Some((phi, len)) = edges[f][e] else { continue };
+                if !owns_edge(f, e) {
+                    continue;
+                }
+                let Some(&(phi, len)) = next_edge.next() else { break };
                 let (a, b) = (t[e].idx(), t[(e + 1) % 3].idx());
                 for v in [a, b] {
                     out.beta[v] += phi;

@@ -61,11 +61,6 @@ pub struct IntersectionChecker {
     /// Per front face (internal order) its owned moving nodes: `own[own_start[f]..own_start[f + 1]]`.
     own_start: Vec<u32>,
     own: Vec<Owned>,
-    /// Per front face (internal order) the box of its owned nodes' `seg_r` boxes (empty when
-    /// it owns none), and per triangle the box of its old and new position: a pair whose
-    /// `own_box` misses the other's `swept` box has no node test to run.
-    own_box: Vec<Aabb>,
-    swept: Vec<Aabb>,
     face_moves: Vec<bool>,
     pairs: Vec<(u32, u32)>,
 }
@@ -245,8 +240,6 @@ impl IntersectionChecker {
             new_boxes: Vec::new(),
             own_start: Vec::new(),
             own: Vec::new(),
-            own_box: Vec::new(),
-            swept: Vec::new(),
             face_moves: Vec::new(),
             pairs: Vec::new(),
         }
@@ -303,10 +296,8 @@ impl IntersectionChecker {
         // then reads it with the face instead of gathering it by node id.
         self.own_start.clear();
         self.own.clear();
-        self.own_box.clear();
         for f in 0..nf {
             self.own_start.push(self.own.len() as u32);
-            let mut ob = Aabb::EMPTY;
             for &n in &tris[f] {
                 let i = n as usize;
                 if moving[i] && owner[i] == f as u32 {
@@ -314,17 +305,11 @@ impl IntersectionChecker {
                     let seg = Aabb::from_points(&[x, y]);
                     let r = self.proximity * front.node_step[i];
                     let seg_r = seg.inflated(r.max(0.0));
-                    ob = ob.union(&seg_r);
                     self.own.push(Owned { node: n, x, y, r, seg, seg_r });
                 }
             }
-            self.own_box.push(ob);
         }
         self.own_start.push(self.own.len() as u32);
-        // a node test of g needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, and seg ⊂ seg_r:
-        // both imply that `own_box` meets the union of g's old and new boxes
-        self.swept.clear();
-        self.swept.extend(self.old_boxes.iter().zip(&self.new_boxes).map(|(o, n)| o.union(n)));
         let face_moves = &self.face_moves;
         let pairs = &mut self.pairs;
         pairs.clear();
@@ -339,7 +324,15 @@ impl IntersectionChecker {
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
         let (new_boxes, old_boxes, flag, face_moves) = (&self.new_boxes, &self.old_boxes, &self.flag, &self.face_moves);
-        let (own_start, own, own_box, swept) = (&self.own_start, &self.own, &self.own_box, &self.swept);
+        let (own_start, own) = (&self.own_start, &self.own);
+        // a node test of g needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, and seg ⊂ seg_r:
+        // both imply that `seg_r` meets the union of g's old and new boxes
+        let needs_node_tests = |f: usize, g: usize| {
+            f < nf && own_start[f] != own_start[f + 1] && {
+                let sw = old_boxes[g].union(&new_boxes[g]);
+                own[own_start[f] as usize..own_start[f + 1] as usize].iter().any(|o| o.seg_r.overlaps(&sw))
+            }
+        };
         let raise = |i: usize, v: u8| {
             flag[i].fetch_max(v, Ordering::Relaxed);
         };
@@ -399,10 +392,10 @@ impl IntersectionChecker {
                 }
             }
             // conservative box prefilter (closed boxes), then the exact tests
-            if a < nf && own_start[a] != own_start[a + 1] && own_box[a].overlaps(&swept[b]) {
+            if needs_node_tests(a, b) {
                 node_tests(a, b);
             }
-            if b < nf && own_start[b] != own_start[b + 1] && own_box[b].overlaps(&swept[a]) {
+            if needs_node_tests(b, a) {
                 node_tests(b, a);
             }
         };
