@@ -7,7 +7,6 @@
 //! `180° + θ` otherwise (convex). β of a node is the mean over its edges; min and max are kept
 //! to detect saddles, which the mean hides.
 
-use rayon::prelude::*;
 use strata_mesh::geom::{cross, dot, norm, sub};
 
 use crate::front::{Front, NodeClass};
@@ -62,37 +61,16 @@ impl FrontGeometry {
     pub fn compute(front: &Front, out: &mut FrontGeometry) {
         let nf = front.num_faces();
         let nn = front.num_nodes();
-        // Face shapes and normals, then the fluid angle and length of every interior edge
-        // (each once, from its lower face), as pure functions in parallel; the per-node sums
-        // then run serially in face and edge order (same bits for any thread count).
+        out.face_normal.clear();
+        out.face_shape.clear();
+        out.face_normal.reserve(nf);
+        out.face_shape.reserve(nf);
         let pos = &front.node_pos;
-        front
-            .faces
-            .par_iter()
-            .with_min_len(4096)
-            .map(|t| tri_shape_normal(pos[t[0].idx()], pos[t[1].idx()], pos[t[2].idx()]))
-            .unzip_into_vecs(&mut out.face_shape, &mut out.face_normal);
-        let normals = &out.face_normal;
-        // an interior edge is taken from its lower face (each once)
-        let owns_edge = |f: usize, e: usize| {
-            let adj = front.face_adj[f][e];
-            adj != u32::MAX && (adj / 3) as usize >= f
-        };
-        let edge = |f: usize, e: usize| -> (f64, f64) {
-            let adj = front.face_adj[f][e];
-            let g = (adj / 3) as usize;
-            let t = front.faces[f];
-            let (a, b) = (t[e].idx(), t[(e + 1) % 3].idx());
-            let eg = (adj % 3) as usize;
-            let r2 = front.faces[g][(eg + 2) % 3].idx();
-            (fluid_angle(pos[a], pos[r2], normals[f], normals[g]), norm(sub(pos[a], pos[b])))
-        };
-        // (fluid angle, length) of the owned edges, in face and edge order
-        let edges: Vec<(f64, f64)> = (0..nf)
-            .into_par_iter()
-            .with_min_len(4096)
-            .flat_map_iter(|f| (0..3).filter(move |&e| owns_edge(f, e)).map(move |e| edge(f, e)))
-            .collect();
+        for t in &front.faces {
+            let (q, n) = tri_shape_normal(pos[t[0].idx()], pos[t[1].idx()], pos[t[2].idx()]);
+            out.face_shape.push(q);
+            out.face_normal.push(n);
+        }
         out.beta.clear();
         out.beta.resize(nn, 0.0);
         out.phi_min.clear();
@@ -102,14 +80,21 @@ impl FrontGeometry {
         out.spacing.clear();
         out.spacing.resize(nn, 0.0);
         let mut count = vec![0u32; nn];
-        let mut next_edge = edges.iter();
         for (f, t) in front.faces.iter().enumerate() {
             for e in 0..3 {
-                if !owns_edge(f, e) {
+                let adj = front.face_adj[f][e];
+                if adj == u32::MAX {
                     continue;
                 }
-                let Some(&(phi, len)) = next_edge.next() else { break };
+                let g = (adj / 3) as usize;
+                if g < f {
+                    continue; // each interior edge once
+                }
                 let (a, b) = (t[e].idx(), t[(e + 1) % 3].idx());
+                let eg = (adj % 3) as usize;
+                let r2 = front.faces[g][(eg + 2) % 3].idx();
+                let phi = fluid_angle(pos[a], pos[r2], out.face_normal[f], out.face_normal[g]);
+                let len = norm(sub(pos[a], pos[b]));
                 for v in [a, b] {
                     out.beta[v] += phi;
                     out.phi_min[v] = out.phi_min[v].min(phi);

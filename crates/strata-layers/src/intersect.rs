@@ -61,6 +61,10 @@ pub struct IntersectionChecker {
     /// Per front face (internal order) its owned moving nodes: `own[own_start[f]..own_start[f + 1]]`.
     own_start: Vec<u32>,
     own: Vec<Owned>,
+    /// Per front face (internal order) the box of its owned nodes' `seg_r` boxes (empty when
+    /// it owns none): a pair whose `own_box` misses the union of the other triangle's old and
+    /// new box has no node test to run.
+    own_box: Vec<Aabb>,
     face_moves: Vec<bool>,
     pairs: Vec<(u32, u32)>,
 }
@@ -240,6 +244,7 @@ impl IntersectionChecker {
             new_boxes: Vec::new(),
             own_start: Vec::new(),
             own: Vec::new(),
+            own_box: Vec::new(),
             face_moves: Vec::new(),
             pairs: Vec::new(),
         }
@@ -296,8 +301,10 @@ impl IntersectionChecker {
         // then reads it with the face instead of gathering it by node id.
         self.own_start.clear();
         self.own.clear();
+        self.own_box.clear();
         for f in 0..nf {
             self.own_start.push(self.own.len() as u32);
+            let mut ob = Aabb::EMPTY;
             for &n in &tris[f] {
                 let i = n as usize;
                 if moving[i] && owner[i] == f as u32 {
@@ -305,9 +312,11 @@ impl IntersectionChecker {
                     let seg = Aabb::from_points(&[x, y]);
                     let r = self.proximity * front.node_step[i];
                     let seg_r = seg.inflated(r.max(0.0));
+                    ob = ob.union(&seg_r);
                     self.own.push(Owned { node: n, x, y, r, seg, seg_r });
                 }
             }
+            self.own_box.push(ob);
         }
         self.own_start.push(self.own.len() as u32);
         let face_moves = &self.face_moves;
@@ -324,15 +333,7 @@ impl IntersectionChecker {
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
         let (new_boxes, old_boxes, flag, face_moves) = (&self.new_boxes, &self.old_boxes, &self.flag, &self.face_moves);
-        let (own_start, own) = (&self.own_start, &self.own);
-        // a node test of g needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, and seg ⊂ seg_r:
-        // both imply that `seg_r` meets the union of g's old and new boxes
-        let needs_node_tests = |f: usize, g: usize| {
-            f < nf && own_start[f] != own_start[f + 1] && {
-                let sw = old_boxes[g].union(&new_boxes[g]);
-                own[own_start[f] as usize..own_start[f + 1] as usize].iter().any(|o| o.seg_r.overlaps(&sw))
-            }
-        };
+        let (own_start, own, own_box) = (&self.own_start, &self.own, &self.own_box);
         let raise = |i: usize, v: u8| {
             flag[i].fetch_max(v, Ordering::Relaxed);
         };
@@ -392,10 +393,12 @@ impl IntersectionChecker {
                 }
             }
             // conservative box prefilter (closed boxes), then the exact tests
-            if needs_node_tests(a, b) {
+            // a node test of g needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, and
+            // seg ⊂ seg_r ⊂ own_box: both imply that `own_box` meets the union of g's boxes
+            if a < nf && own_start[a] != own_start[a + 1] && own_box[a].overlaps(&old_boxes[b].union(&new_boxes[b])) {
                 node_tests(a, b);
             }
-            if needs_node_tests(b, a) {
+            if b < nf && own_start[b] != own_start[b + 1] && own_box[b].overlaps(&old_boxes[a].union(&new_boxes[a])) {
                 node_tests(b, a);
             }
         };

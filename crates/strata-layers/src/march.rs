@@ -213,33 +213,27 @@ pub(crate) fn march(
         let mut passes = 0;
         loop {
             let te = Instant::now();
-            // Element checks of the dirty faces: a pure function per face, in parallel; the
-            // stops are sorted before they are applied, so their order does not matter.
-            let mut stops: Vec<(usize, StopReason)> = {
-                let (fr, geo, moving, img, dirty) = (&*front, &geo, &moving, &img, &dirty_face);
-                (0..nf)
-                    .into_par_iter()
-                    .with_min_len(2048)
-                    .filter(|&f| dirty[f])
-                    .filter_map(|f| {
-                        let fc = fr.faces[f];
-                        let mv = [moving[fc[0].idx()], moving[fc[1].idx()], moving[fc[2].idx()]];
-                        let bot = [fr.node_pos[fc[0].idx()], fr.node_pos[fc[1].idx()], fr.node_pos[fc[2].idx()]];
-                        let top = [img[fc[0].idx()], img[fc[1].idx()], img[fc[2].idx()]];
-                        // the bottom face is the committed front: its shape and normal are the layer's
-                        let c = check_face_with_bottom(bot, top, mv, geo.face_shape[f], geo.face_normal[f])?;
-                        let node = fc[c.worst].idx();
-                        if !c.valid || c.worst_rho < 0.0 {
-                            Some((node, StopReason::Inverted))
-                        } else if c.worst_rel_rho < t.quality_stop {
-                            Some((node, StopReason::Quality))
-                        } else {
-                            None
-                        }
-                    })
-                    .collect()
-            };
-            dirty_face.iter_mut().for_each(|d| *d = false);
+            let mut stops: Vec<(usize, StopReason)> = Vec::new();
+            for f in 0..nf {
+                if !dirty_face[f] {
+                    continue;
+                }
+                dirty_face[f] = false;
+                let fc = front.faces[f];
+                let mv = [moving[fc[0].idx()], moving[fc[1].idx()], moving[fc[2].idx()]];
+                let bot = [front.node_pos[fc[0].idx()], front.node_pos[fc[1].idx()], front.node_pos[fc[2].idx()]];
+                let top = [img[fc[0].idx()], img[fc[1].idx()], img[fc[2].idx()]];
+                // the bottom face is the committed front: its shape and normal are the layer's
+                let Some(c) = check_face_with_bottom(bot, top, mv, geo.face_shape[f], geo.face_normal[f]) else {
+                    continue;
+                };
+                let node = fc[c.worst].idx();
+                if !c.valid || c.worst_rho < 0.0 {
+                    stops.push((node, StopReason::Inverted));
+                } else if c.worst_rel_rho < t.quality_stop {
+                    stops.push((node, StopReason::Quality));
+                }
+            }
             if stops.is_empty() {
                 // Towers created by this layer's stops (a moving node whose moving neighbours
                 // all stopped in the rebuild passes) would leave a spike in the cap.

@@ -186,6 +186,7 @@ pub fn orient3d_filtered(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3])
 /// most the extent of their bounding box on that axis, so the bound of [`orient3d_filtered`]
 /// computed from the three extents holds for each tetrahedron; a determinant within it goes
 /// to the exact [`orient3d`]. Indices must be in range (panics otherwise, like slicing).
+#[inline]
 pub fn orient3d_all_positive(p: &[[f64; 3]], tets: &[[usize; 4]]) -> bool {
     let Some(first) = p.first() else { return tets.is_empty() };
     let (mut lo, mut hi) = (*first, *first);
