@@ -120,6 +120,111 @@ pub fn orient3d(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign 
     Sign::of(-robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
 }
 
+/// Relative error bound of the semi-static filter of [`orient3d_filtered`]: the determinant
+/// of the differences to `d`, evaluated in double precision as Shewchuk's `orient3d` does, is
+/// within `(7 + 56ε)ε · permanent` of the exact one (Shewchuk 1997, §4.3, bound A), and the
+/// permanent is at most `6 · mx · my · mz` with `mx, my, mz` the largest absolute coordinate
+/// differences per axis. `48ε` (ε = 2⁻⁵³) covers `42ε` with room for the rounding of the
+/// bound itself.
+const O3D_SEMI_STATIC: f64 = 48.0 * f64::EPSILON * 0.5;
+/// Smallest / largest per-axis difference for which the filter's bound holds (no underflow or
+/// overflow in the products; the limits of geogram's generated orient_3d filter).
+const O3D_FILTER_MIN: f64 = 1.632_880_184_967_483e-98;
+const O3D_FILTER_MAX: f64 = 5.599_361_855_444_509e101;
+
+/// [`orient3d`] with a semi-static floating-point filter in front (inlined): the determinant
+/// in double precision and an error bound from the coordinate magnitudes decide the sign
+/// when it is certain; otherwise the adaptive exact [`orient3d`] runs. Always returns the
+/// same sign as [`orient3d`] (the filter only decides when the sign is certain), including
+/// for non-finite input (which goes to the fallback).
+#[inline]
+pub fn orient3d_filtered(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
+    let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
+    let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
+    let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
+    // Shewchuk's expression (positive when d is below a, b, c)
+    let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
+    // plain comparisons (not f64::max/min, which handle NaN at extra cost): a NaN input makes
+    // `det` NaN, which fails both sign tests below and goes to the fallback anyway
+    #[inline(always)]
+    fn mx(a: f64, b: f64) -> f64 {
+        if a > b {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn mn(a: f64, b: f64) -> f64 {
+        if a < b {
+            a
+        } else {
+            b
+        }
+    }
+    let ex = mx(mx(adx.abs(), bdx.abs()), cdx.abs());
+    let ey = mx(mx(ady.abs(), bdy.abs()), cdy.abs());
+    let ez = mx(mx(adz.abs(), bdz.abs()), cdz.abs());
+    let lo = mn(mn(ex, ey), ez);
+    let hi = mx(mx(ex, ey), ez);
+    // `lo`/`hi` are NaN-free only when the differences are; NaN fails these tests too
+    if lo >= O3D_FILTER_MIN && hi <= O3D_FILTER_MAX {
+        let eps = O3D_SEMI_STATIC * (ex * ey * ez);
+        if det > eps {
+            return Sign::Negative;
+        }
+        if det < -eps {
+            return Sign::Positive;
+        }
+    }
+    orient3d(a, b, c, d)
+}
+
+/// Whether [`orient3d`]`(p[t[0]], p[t[1]], p[t[2]], p[t[3]])` is `Positive` for every `t` in
+/// `tets` (e.g. the sub-tetrahedra of a cell with corners `p`); exact. One semi-static
+/// bound serves every determinant: any coordinate difference between points of `p` is at
+/// most the extent of their bounding box on that axis, so the bound of [`orient3d_filtered`]
+/// computed from the three extents holds for each tetrahedron; a determinant within it goes
+/// to the exact [`orient3d`]. Indices must be in range (panics otherwise, like slicing).
+#[inline]
+pub fn orient3d_all_positive(p: &[[f64; 3]], tets: &[[usize; 4]]) -> bool {
+    let Some(first) = p.first() else { return tets.is_empty() };
+    let (mut lo, mut hi) = (*first, *first);
+    for q in p {
+        for k in 0..3 {
+            if q[k] < lo[k] {
+                lo[k] = q[k];
+            }
+            if q[k] > hi[k] {
+                hi[k] = q[k];
+            }
+        }
+    }
+    let (ex, ey, ez) = (hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    let e_lo = if ex < ey { ex } else { ey };
+    let e_lo = if e_lo < ez { e_lo } else { ez };
+    let e_hi = if ex > ey { ex } else { ey };
+    let e_hi = if e_hi > ez { e_hi } else { ez };
+    // NaN extents fail the range test: every determinant then goes to the exact predicate
+    let eps =
+        if e_lo >= O3D_FILTER_MIN && e_hi <= O3D_FILTER_MAX { O3D_SEMI_STATIC * (ex * ey * ez) } else { f64::NAN };
+    tets.iter().all(|t| {
+        let (a, b, c, d) = (&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]);
+        let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
+        let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
+        let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
+        // Shewchuk's expression (negative when d is on the positive side of a, b, c)
+        let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
+        if det < -eps {
+            true
+        } else if det > eps {
+            false
+        } else {
+            orient3d(a, b, c, d) == Sign::Positive
+        }
+    })
+}
+
 /// Exact in-circle test: `Positive` when `d` is strictly inside the circle through the
 /// counter-clockwise triangle `a, b, c` (sign reversed for a clockwise triangle).
 #[inline]

@@ -270,3 +270,111 @@ proptest! {
         }
     }
 }
+
+/// The filtered orient3d gives the exact sign on near-degenerate inputs: points a few ulps off
+/// a plane, on it, at tiny and huge scales, and with non-finite coordinates.
+#[test]
+fn orient3d_filtered_matches_exact_near_degenerate() {
+    let mut n = 0;
+    for scale in [1e-200, 1e-100, 1e-20, 1.0, 1e20, 1e100, 1e150] {
+        for i in 0..40 {
+            let t = i as f64 * 0.173;
+            let a = [0.1 * scale, 0.2 * scale, 0.3 * scale];
+            let b = [(1.0 + t) * scale, 0.7 * scale, 0.1 * scale];
+            let c = [0.4 * scale, (1.3 - 0.5 * t) * scale, 0.9 * scale];
+            for (u, v) in [(0.3, 0.4), (0.25, 0.125), (1.0 / 3.0, 0.5), (2.0, -1.0)] {
+                // a point on the plane of a, b, c (up to rounding), then nudged by ulps
+                let mut d = [0.0; 3];
+                for k in 0..3 {
+                    d[k] = a[k] + u * (b[k] - a[k]) + v * (c[k] - a[k]);
+                }
+                for k in 0..3 {
+                    for step in [-2i64, -1, 0, 1, 2] {
+                        let mut e = d;
+                        e[k] = f64::from_bits((e[k].to_bits() as i64 + step) as u64);
+                        assert_eq!(
+                            orient3d_filtered(&a, &b, &c, &e),
+                            orient3d(&a, &b, &c, &e),
+                            "{a:?} {b:?} {c:?} {e:?}"
+                        );
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(n > 1000);
+    let o = [0.0; 3];
+    assert_eq!(orient3d_filtered(&o, &X, &Y, &Z), Sign::Positive);
+    assert_eq!(orient3d_filtered(&o, &Y, &X, &Z), Sign::Negative);
+    assert_eq!(orient3d_filtered(&o, &X, &Y, &[0.3, 0.7, 0.0]), Sign::Zero);
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let d = [0.2, bad, 0.5];
+        assert_eq!(orient3d_filtered(&o, &X, &Y, &d), orient3d(&o, &X, &Y, &d));
+    }
+}
+
+proptest! {
+    #[test]
+    fn orient3d_filtered_is_orient3d(a in pt(), b in pt(), c in pt(), d in pt(), s in -8i32..8) {
+        let f = 10f64.powi(s * 12);
+        let (a, b, c, d) = (a.map(|x| x * f), b.map(|x| x * f), c.map(|x| x * f), d.map(|x| x * f));
+        prop_assert_eq!(orient3d_filtered(&a, &b, &c, &d), orient3d(&a, &b, &c, &d));
+        // coplanar by construction (exactly representable combination)
+        let e = [a[0] + (b[0] - a[0]) * 0.5, a[1] + (b[1] - a[1]) * 0.5, a[2] + (b[2] - a[2]) * 0.5];
+        prop_assert_eq!(orient3d_filtered(&a, &b, &c, &e), orient3d(&a, &b, &c, &e));
+    }
+}
+
+/// The shared-bound test over several tetrahedra agrees with one exact orient3d per
+/// tetrahedron, on prisms whose top corners are nudged by ulps through coplanar positions.
+#[test]
+fn orient3d_all_positive_matches_per_tet_exact() {
+    let tets: [[usize; 4]; 6] = [[0, 1, 2, 3], [0, 1, 2, 4], [0, 3, 1, 5], [1, 2, 3, 4], [0, 2, 3, 4], [2, 3, 4, 5]];
+    let mut n = 0;
+    for scale in [1e-150, 1e-3, 1.0, 7.5e4, 1e120] {
+        for i in 0..30 {
+            let t = i as f64 * 0.21;
+            let mut p = [
+                [0.0, 0.0, 0.0],
+                [1.0, 0.1 * t, 0.0],
+                [0.2, 1.0, 0.05 * t],
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.3],
+                [0.3, 1.0 - 0.1 * t, 0.4],
+            ];
+            // corner 3 on the plane of 0, 1, 2 (up to rounding), then nudged
+            p[3] = [0.5 * (p[1][0] + p[2][0]), 0.5 * (p[1][1] + p[2][1]), 0.5 * (p[1][2] + p[2][2])];
+            for q in &mut p {
+                *q = q.map(|x| x * scale);
+            }
+            for k in 0..3 {
+                for step in -3i64..=3 {
+                    let mut r = p;
+                    r[3][k] = f64::from_bits((r[3][k].to_bits() as i64 + step) as u64);
+                    let want = tets.iter().all(|t| orient3d(&r[t[0]], &r[t[1]], &r[t[2]], &r[t[3]]) == Sign::Positive);
+                    assert_eq!(orient3d_all_positive(&r, &tets), want, "{r:?}");
+                    for t in &tets {
+                        let one = orient3d(&r[t[0]], &r[t[1]], &r[t[2]], &r[t[3]]) == Sign::Positive;
+                        assert_eq!(orient3d_all_positive(&r, &[*t]), one);
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(n > 1000);
+    let bad = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, f64::NAN]];
+    assert!(!orient3d_all_positive(&bad, &[[0, 1, 2, 3]]));
+    assert!(orient3d_all_positive(&[], &[]));
+}
+
+proptest! {
+    #[test]
+    fn orient3d_all_positive_is_per_tet(a in pt(), b in pt(), c in pt(), d in pt(), e in pt()) {
+        let p = [a, b, c, d, e];
+        for t in [[0usize, 1, 2, 3], [0, 1, 2, 4], [1, 2, 3, 4], [4, 3, 2, 0]] {
+            prop_assert_eq!(orient3d_all_positive(&p, &[t]), orient3d(&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]) == Sign::Positive);
+        }
+    }
+}
