@@ -42,6 +42,17 @@ pub fn smesh_text(points: &[[f64; 3]], tris: &[[u32; 3]], holes: &[[f64; 3]]) ->
     s
 }
 
+/// A `.mtr` file text (TetGen's `-m` sizing: one size per node, in `.node` order; first line
+/// `<number of nodes> 1`). Shortest round-trip formatting, as [`node_text`].
+pub fn mtr_text(sizes: &[f64]) -> String {
+    let mut s = String::with_capacity(sizes.len() * 24 + 16);
+    let _ = writeln!(s, "{} 1", sizes.len());
+    for h in sizes {
+        let _ = writeln!(s, "{h}");
+    }
+    s
+}
+
 /// Writes `text` to `path`.
 pub fn write_text(path: &Path, text: &str) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);

@@ -44,6 +44,8 @@ pub struct Inserter {
     new_tets: Vec<u32>,
     pub(crate) edge_map: EdgeTable,
     pub(crate) rng: SplitMix,
+    /// The `(in cavity, rejected)` marks of the last [`Tetrahedralization::find_cavity`].
+    marks: (u32, u32),
     /// Last created tet (walk start).
     pub hint: u32,
     /// Keep `vertex_tet` current on every insertion (true). The bulk construction turns it off
@@ -122,6 +124,7 @@ impl Default for Inserter {
             new_tets: Vec::new(),
             edge_map: EdgeTable::default(),
             rng: SplitMix::default(),
+            marks: (0, 0),
             hint: 0,
             track_vertices: true,
             num_walk_steps: 0,
@@ -341,11 +344,36 @@ impl Tetrahedralization {
         ins: &mut Inserter,
         constrained: bool,
     ) -> Result<bool, TetError> {
+        if !self.find_cavity(pi, t0, ins, constrained, &mut |_, _| true) {
+            return Ok(false);
+        }
+        self.commit_cavity(pi, t0, ins, constrained)
+    }
+
+    /// First half of a Bowyer–Watson insertion: grows the conflict region of `pi` from `t0`
+    /// into [`Inserter::cavity`] without changing the mesh (in `constrained` mode it never
+    /// crosses a constrained face nor enters an exterior tet). `visit(tds, t)` is called for
+    /// every tet as it joins the region (`t0` first); returning false abandons the insertion
+    /// (the result is then false and the mesh unchanged). On true the caller may inspect the
+    /// region and then call [`Self::commit_cavity`] (with no other insertion or marking in
+    /// between) or simply drop it.
+    pub(crate) fn find_cavity(
+        &mut self,
+        pi: u32,
+        t0: u32,
+        ins: &mut Inserter,
+        constrained: bool,
+        visit: &mut dyn FnMut(&Tetrahedralization, u32) -> bool,
+    ) -> bool {
         let p = self.points[pi as usize];
         let in_cav = self.new_mark();
         let rejected = self.new_mark();
+        ins.marks = (in_cav, rejected);
         ins.cavity.clear();
         ins.stack.clear();
+        if !visit(self, t0) {
+            return false;
+        }
         self.mark[t0 as usize] = in_cav;
         ins.cavity.push(t0);
         ins.stack.push(t0);
@@ -364,6 +392,9 @@ impl Tetrahedralization {
                     continue;
                 }
                 if self.in_conflict(u, &p, pi) {
+                    if !visit(self, u) {
+                        return false;
+                    }
                     self.mark[u as usize] = in_cav;
                     ins.cavity.push(u);
                     ins.stack.push(u);
@@ -372,6 +403,22 @@ impl Tetrahedralization {
                 }
             }
         }
+        true
+    }
+
+    /// Second half of a Bowyer–Watson insertion: replaces the region found by the last
+    /// [`Self::find_cavity`] for `pi` from `t0` by the cone of its boundary to `pi` (in
+    /// `constrained` mode after shrinking it to be star-shaped from `pi`; `Ok(false)`, mesh
+    /// unchanged, when `t0` itself would have to go).
+    pub(crate) fn commit_cavity(
+        &mut self,
+        pi: u32,
+        t0: u32,
+        ins: &mut Inserter,
+        constrained: bool,
+    ) -> Result<bool, TetError> {
+        let p = self.points[pi as usize];
+        let (in_cav, rejected) = ins.marks;
         if constrained && !self.repair_cavity(&p, t0, ins, in_cav, rejected)? {
             return Ok(false);
         }

@@ -54,75 +54,67 @@ pub fn surface_sizes(points: &[[f64; 3]], tris: &[[u32; 3]], n: usize, short_rat
 /// A candidate closer than this fraction of its size to an existing vertex is rejected.
 const EXCLUSION: f64 = 0.7;
 
-/// Scans the conflict region of `p` (id `pi`, in tet `t0`; grown as the constrained insertion
-/// grows it): returns `None` as soon as a vertex closer than `r` or a boundary face (of the
-/// region) closer than `rf` is found, else `(distance to the nearest region
-/// vertex, distance to the nearest boundary face, min over the region vertices x of
-/// h[x] + s|p - x|, max of h[x] - s|p - x|)`. In a Delaunay mesh the nearest vertex of `p` is
-/// a vertex of its region (the tets around `t0` alone missed points just inserted nearby on
-/// fanning edges).
-#[allow(clippy::too_many_arguments)]
-fn cavity_scan(
-    tds: &mut Tetrahedralization,
-    h: &[f64],
+/// Exclusion test of a candidate `p` on one tet `t` of its conflict region, accumulating the
+/// bounds of [`CavityScan`]: false as soon as a vertex of `t` is closer than `r` or a
+/// constrained face of `t` (a boundary face of the region) closer than `rf`. In a Delaunay
+/// mesh the nearest vertex of `p` is a vertex of its region (the tets around the tet holding
+/// `p` alone missed points just inserted nearby on fanning edges).
+struct CavityScan<'a> {
+    h: &'a [f64],
     s: f64,
-    p: &[f64; 3],
-    pi: u32,
-    t0: u32,
-    r: f64,
+    p: [f64; 3],
+    r2: f64,
     rf: f64,
-    stack: &mut Vec<u32>,
-) -> Option<(f64, f64, f64, f64)> {
-    let m = tds.new_mark();
-    let r2 = r * r;
-    let (mut dv2, mut df, mut upper, mut lower) = (f64::INFINITY, f64::INFINITY, f64::INFINITY, 0.0f64);
-    stack.clear();
-    stack.push(t0);
-    tds.mark[t0 as usize] = m;
-    let mut budget = CAVITY_BUDGET;
-    while let Some(t) = stack.pop() {
+    /// Squared distance to the nearest region vertex.
+    dv2: f64,
+    /// Distance to the nearest boundary face of the region.
+    df: f64,
+    /// `min over the region vertices x of h[x] + s|p - x|` (an upper bound of the field at p).
+    upper: f64,
+    /// `max of h[x] - s|p - x|` (a lower bound).
+    lower: f64,
+}
+
+impl CavityScan<'_> {
+    #[inline]
+    fn visit(&mut self, tds: &Tetrahedralization, t: u32) -> bool {
+        let p = &self.p;
         for &x in &tds.tet_v[t as usize] {
             if x != GHOST {
                 let d = sub(&tds.points[x as usize], p);
                 let d2 = dot(&d, &d);
-                if d2 < r2 {
-                    return None;
+                if d2 < self.r2 {
+                    return false;
                 }
-                if d2 < dv2 {
-                    dv2 = d2;
+                if d2 < self.dv2 {
+                    self.dv2 = d2;
                 }
                 let d = d2.sqrt();
-                upper = upper.min(h[x as usize] + s * d);
-                lower = lower.max(h[x as usize] - s * d);
+                let hx = self.h[x as usize];
+                self.upper = self.upper.min(hx + self.s * d);
+                self.lower = self.lower.max(hx - self.s * d);
             }
         }
-        if budget == 0 {
-            break;
-        }
-        budget -= 1;
-        for f in 0..4 {
-            if tds.is_constrained(t, f) {
-                // the new tet on this boundary face must not be flat: p not near the face
-                let [a, b, c] = tds.face_vertices(t, f);
-                let d =
-                    point_triangle_dist(p, &tds.points[a as usize], &tds.points[b as usize], &tds.points[c as usize]);
-                if d < rf {
-                    return None;
+        if tds.tet_flags[t as usize] & FLAG_FACES != 0 {
+            for f in 0..4 {
+                if tds.is_constrained(t, f) {
+                    // the new tet on this boundary face must not be flat: p not near the face
+                    let [a, b, c] = tds.face_vertices(t, f);
+                    let d = point_triangle_dist(
+                        p,
+                        &tds.points[a as usize],
+                        &tds.points[b as usize],
+                        &tds.points[c as usize],
+                    );
+                    if d < self.rf {
+                        return false;
+                    }
+                    self.df = self.df.min(d);
                 }
-                df = df.min(d);
-                continue;
-            }
-            let u = tds.neighbor(t, f);
-            if tds.mark[u as usize] == m {
-                continue;
-            }
-            tds.mark[u as usize] = m;
-            if tds.tet_flags[u as usize] & FLAG_EXTERIOR == 0 && tds.in_conflict(u, p, pi) {
-                stack.push(u);
             }
         }
+        true
     }
-    Some((dv2.sqrt(), df, upper, lower))
 }
 
 /// Euclidean distance from `p` to the closed triangle `abc`
@@ -137,9 +129,6 @@ pub fn point_triangle_dist(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: &[f64; 3
 /// distance of the points inserted on the edges fanning out of the same vertex: ONERA M6 had
 /// 7 candidates per inserted point with 64).
 const MAX_SEGMENTS: usize = 4;
-
-/// Most tets [`cavity_scan`] visits.
-const CAVITY_BUDGET: usize = 4096;
 
 /// A candidate closer than this fraction of its size to a boundary face of its conflict
 /// region is rejected (the tet on that face would be flat).
@@ -256,6 +245,28 @@ impl SizeField {
     }
 }
 
+/// The graded size field of the surface `(points, tris)` and its value `h_v` at every surface
+/// point (the surface sizes of [`surface_sizes`] graded by [`TetParams::size_growth`]), and the
+/// largest surface size.
+fn size_field(points: &[[f64; 3]], tris: &[[u32; 3]], params: &TetParams) -> (SizeField, Vec<f64>, f64) {
+    let g = params.size_growth.max(1.0 + 1e-6);
+    let n = points.len();
+    let mut h = surface_sizes(points, tris, n, params.short_edge_ratio);
+    let hmax = h.iter().cloned().fold(0.0, f64::max);
+    let field = SizeField::new(points, &h, g - 1.0);
+    for (i, x) in h.iter_mut().enumerate() {
+        *x = field.eval(&points[i], if *x > 0.0 { *x } else { hmax });
+    }
+    (field, h, hmax)
+}
+
+/// The nodal sizes `h_v` that [`refine`] uses at the surface points `points` of the closed
+/// surface `tris` (the graded field of [`SizeField`] at each point), e.g. to give another
+/// mesher the same sizing.
+pub fn nodal_sizes(points: &[[f64; 3]], tris: &[[u32; 3]], params: &TetParams) -> Vec<f64> {
+    size_field(points, tris, params).1
+}
+
 /// Runs the edge-saturation refinement on the carved tetrahedralization.
 pub fn refine(
     tds: &mut Tetrahedralization,
@@ -265,20 +276,14 @@ pub fn refine(
     ins: &mut Inserter,
 ) -> Result<(), TetError> {
     let g = params.size_growth.max(1.0 + 1e-6);
-    let mut h = surface_sizes(&tds.points, &cons.tris, n_surf, params.short_edge_ratio);
-    // the 8 box corners and recovery Steiner points: size from their neighbours (large)
-    let hmax = h.iter().cloned().fold(0.0, f64::max);
-    h.resize(tds.points.len(), hmax);
-    // the graded field of the surface sizes; every vertex (surface vertices too: gradation
-    // between them, the box corners, Steiner points) gets its value
-    let field = SizeField::new(&tds.points[..n_surf], &h[..n_surf], g - 1.0);
-    for (i, x) in h.iter_mut().enumerate() {
-        *x = field.eval(&tds.points[i], if *x > 0.0 { *x } else { hmax });
+    let (field, mut h, hmax) = size_field(&tds.points[..n_surf], &cons.tris, params);
+    // the 8 box corners and recovery Steiner points: the field's value (large)
+    for i in n_surf..tds.points.len() {
+        h.push(field.eval(&tds.points[i], hmax));
     }
     let surf_edges: FxHashSet<(u32, u32)> =
         cons.tris.iter().flat_map(|t| (0..3).map(move |e| edge_key(t[e], t[(e + 1) % 3]))).collect();
     let budget_pts = params.max_interior_points;
-    let mut stack: Vec<u32> = Vec::new();
     let mut fresh: Option<Vec<u32>> = None;
     let mut added = 0usize;
     for round in 0..40 {
@@ -375,19 +380,38 @@ pub fn refine(
             let id = tds.points.len() as u32;
             tds.points.push(p);
             tds.vertex_tet.push(NONE);
-            let hq = match cavity_scan(tds, &h, s, &p, id, t0, EXCLUSION * lower, FACE_EXCLUSION * lower, &mut stack) {
-                Some((dv, df, upper, lower)) if dv >= EXCLUSION * lower && df >= FACE_EXCLUSION * lower => {
+            // one walk over the conflict region: the exclusion tests as it grows, then the
+            // insertion of the same region (no second search)
+            let r = EXCLUSION * lower;
+            let mut scan = CavityScan {
+                h: &h,
+                s,
+                p,
+                r2: r * r,
+                rf: FACE_EXCLUSION * lower,
+                dv2: f64::INFINITY,
+                df: f64::INFINITY,
+                upper: f64::INFINITY,
+                lower: 0.0,
+            };
+            let found = tds.find_cavity(id, t0, ins, true, &mut |tds, t| scan.visit(tds, t));
+            let hq = if found {
+                let (dv, df, upper, lower) = (scan.dv2.sqrt(), scan.df, scan.upper, scan.lower);
+                if dv >= EXCLUSION * lower && df >= FACE_EXCLUSION * lower {
                     let hq = field.eval(&p, upper);
                     (dv >= EXCLUSION * hq && df >= FACE_EXCLUSION * hq).then_some(hq)
+                } else {
+                    None
                 }
-                _ => None,
+            } else {
+                None
             };
             let Some(hq) = hq else {
                 tds.points.pop();
                 tds.vertex_tet.pop();
                 continue;
             };
-            if tds.insert_in_tet(id, t0, ins, true)? {
+            if tds.commit_cavity(id, t0, ins, true)? {
                 next_fresh.extend_from_slice(ins.new_tets());
                 h.push(hq);
                 inserted += 1;

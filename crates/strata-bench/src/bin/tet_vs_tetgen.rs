@@ -2,10 +2,12 @@
 //!
 //! ```text
 //! tet_vs_tetgen delaunay N [N ..]        random points in the unit cube: strata::delaunay vs `tetgen -V -NEF -z`
-//! tet_vs_tetgen fill CASE|PATH [..]      body + farfield box 10x: tetrahedralize_surface vs `tetgen -pq1.414Y` and `-pY`
+//! tet_vs_tetgen fill CASE|PATH [..]      body + farfield box 10x: tetrahedralize_surface vs `tetgen -pq1.414Y`,
+//!                                        `tetgen -pq1.414mY` with strata's nodal sizes as `.mtr`, and `-pY`
 //! tet_vs_tetgen all                      delaunay 100000 1000000 + fill of the six issue-#4 cases
 //! options: --repeat R (3) --timeout S (300) --json FILE --md FILE --work DIR --geometry DIR
 //!          --seed S (42) --no-bare (skip strata refine=false,quality=false vs -pY)
+//!          --no-sized (skip `tetgen -pq1.414mY` with the `.mtr` of strata's sizes)
 //! ```
 //!
 //! Every measured run is a separate child process (this binary re-invoked with `child-*`, or
@@ -28,8 +30,11 @@ use strata_bench::domain::{body_in_box, hole_points, signed_volume, tri_rows, FA
 use strata_bench::proc::{on_path, run_measured, self_cpu_s, self_peak_rss_mib, Measured, Outcome};
 use strata_bench::rng::random_points;
 use strata_bench::stats::{tet_stats, TetStats};
-use strata_bench::tetgen_files::{node_text, parse_ele, parse_node, smesh_text, write_text, TetgenLog};
+use strata_bench::tetgen_files::{mtr_text, node_text, parse_ele, parse_node, smesh_text, write_text, TetgenLog};
 use strata_tet::TetParams;
+
+/// Label of the TetGen row that gets strata's sizing (`-m` with the `.mtr`).
+const SIZED_LABEL: &str = " + .mtr (strata's nodal sizes h_v)";
 
 /// The fill cases of issue #4, relative to the shared geometry directory.
 const CASES: [(&str, &str); 6] = [
@@ -50,6 +55,7 @@ struct Opts {
     geometry: PathBuf,
     seed: u64,
     bare: bool,
+    sized: bool,
 }
 
 fn main() {
@@ -106,7 +112,7 @@ fn run(args: &[String]) -> Result<i32, String> {
             Ok(0)
         }
         _ => {
-            eprintln!("usage: tet_vs_tetgen delaunay N.. | fill CASE|PATH.. | all  [--repeat R] [--timeout S] [--json F] [--md F] [--work DIR] [--geometry DIR] [--seed S] [--no-bare]");
+            eprintln!("usage: tet_vs_tetgen delaunay N.. | fill CASE|PATH.. | all  [--repeat R] [--timeout S] [--json F] [--md F] [--work DIR] [--geometry DIR] [--seed S] [--no-bare] [--no-sized]");
             eprintln!("cases: {}", CASES.iter().map(|c| c.0).collect::<Vec<_>>().join(", "));
             Ok(2)
         }
@@ -124,6 +130,7 @@ fn parse_opts(a: &[String]) -> Result<(Vec<String>, Opts), String> {
         geometry: manifest.join("../../../shared/geometry"),
         seed: 42,
         bare: true,
+        sized: true,
     };
     let mut pos = Vec::new();
     let mut i = 0;
@@ -139,6 +146,11 @@ fn parse_opts(a: &[String]) -> Result<(Vec<String>, Opts), String> {
             "--seed" => o.seed = val(i)?.parse().map_err(|_| "bad --seed")?,
             "--no-bare" => {
                 o.bare = false;
+                i += 1;
+                continue;
+            }
+            "--no-sized" => {
+                o.sized = false;
                 i += 1;
                 continue;
             }
@@ -474,7 +486,15 @@ fn run_strata_fill(path: &Path, mode: &str, o: &Opts) -> FillRow {
     FillRow { tool: tool.into(), status, time, wall, rss, stats, extra }
 }
 
-fn run_tetgen_fill(dir: &Path, smesh: &str, switches: &str, input: &[[f64; 3]], expected: f64, o: &Opts) -> FillRow {
+fn run_tetgen_fill(
+    dir: &Path,
+    smesh: &str,
+    switches: &str,
+    label: &str,
+    input: &[[f64; 3]],
+    expected: f64,
+    o: &Opts,
+) -> FillRow {
     let (mut ts, mut rs, mut ws) = (vec![], vec![], vec![]);
     let (mut stats, mut extra, mut status) = (None, Value::Null, s("ok"));
     let stem = smesh.trim_end_matches(".smesh");
@@ -546,7 +566,7 @@ fn run_tetgen_fill(dir: &Path, smesh: &str, switches: &str, input: &[[f64; 3]], 
     }
     let (time, rss) = fold_runs(&ts, &rs);
     let (wall, _) = fold_runs(&ws, &[]);
-    FillRow { tool: format!("TetGen {switches}"), status, time, wall, rss, stats, extra }
+    FillRow { tool: format!("TetGen {switches}{label}"), status, time, wall, rss, stats, extra }
 }
 
 fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), String> {
@@ -556,7 +576,9 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
          with one hole point per body shell (verified inside by ray parity). strata: `tetrahedralize_surface` in-process time \
          (includes its final verification), CPU seconds of the call [its wall time]. TetGen: `tetgen <switches> -V -z -F case.smesh`, \
          CPU time = its own `Total running` − `Output` seconds (clock()) [wall time of the whole process, incl. reading .smesh, writing .node/.ele]. Dihedral angles of both meshes are computed by `strata_mesh::quality::tet_dihedral_min_max`. \
-         Targets: strata default / TetGen -pq1.414Y ≤ 1. \"vol err\" = relative error of Σ|tet volume| vs box − body.\n\n",
+         Pairings: strata default vs `-pq1.414Y` (TetGen refines for radius-edge ratio only: far fewer tets; the target ratio ≤ 1), \
+         strata default vs `-pq1.414mY` + `.mtr` (TetGen gets strata's nodal sizes h_v at every input point: like for like in sizing), \
+         strata refine=off quality=off vs `-pY` (boundary only). Compare tets/s as well. \"vol err\" = relative error of Σ|tet volume| vs box − body.\n\n",
     );
     let have_tetgen = on_path("tetgen").is_some();
     let mut out = Vec::new();
@@ -590,23 +612,41 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
             hp.len(),
             holes.len()
         ));
+        // the same sizing for TetGen: strata's nodal sizes h_v at the input points, as the
+        // `.mtr` TetGen reads with -m (it interpolates them linearly inside its mesh)
+        let sizes = strata_tet::refine::nodal_sizes(&dom.points, &tri_rows(&dom), &TetParams::default());
+        let mtr = format!("{name}.mtr");
+        write_text(&dir.join(&mtr), &mtr_text(&sizes)).map_err(|e| e.to_string())?;
         let mut rows = vec![run_strata_fill(path, "default", o)];
         if have_tetgen {
-            rows.push(run_tetgen_fill(&dir, &smesh, "-pq1.414Y", &dom.points, expected, o));
+            rows.push(run_tetgen_fill(&dir, &smesh, "-pq1.414Y", "", &dom.points, expected, o));
+            if o.sized {
+                rows.push(run_tetgen_fill(&dir, &smesh, "-pq1.414mY", SIZED_LABEL, &dom.points, expected, o));
+            }
         }
         if o.bare {
             rows.push(run_strata_fill(path, "bare", o));
         }
         if have_tetgen {
-            rows.push(run_tetgen_fill(&dir, &smesh, "-pY", &dom.points, expected, o));
+            rows.push(run_tetgen_fill(&dir, &smesh, "-pY", "", &dom.points, expected, o));
         } else {
             md.push_str("tetgen not installed: strata only\n\n");
         }
         let _ = std::fs::remove_file(dir.join(&smesh));
+        let _ = std::fs::remove_file(dir.join(&mtr));
         let _ = std::fs::remove_dir(&dir);
         let t_of = |tool: &str| rows.iter().find(|r| r.tool.starts_with(tool)).and_then(|r| r.time);
         let r_q = ratio(t_of("strata (default"), t_of("TetGen -pq1.414Y"));
         let r_b = ratio(t_of("strata refine=off"), t_of("TetGen -pY"));
+        let r_m = ratio(t_of("strata (default"), t_of("TetGen -pq1.414mY"));
+        let rate = |tool: &str| {
+            rows.iter().find(|r| r.tool.starts_with(tool)).and_then(|r| {
+                let n = r.stats.as_ref().and_then(|s| s["tets"].as_f64())?;
+                r.time.filter(|&t| t > 0.0).map(|t| n / t)
+            })
+        };
+        let rr_q = ratio(rate("TetGen -pq1.414Y"), rate("strata (default"));
+        let rr_m = ratio(rate("TetGen -pq1.414mY"), rate("strata (default"));
         md.push_str("| tool | CPU s [wall] | peak MiB | points | tets | k tets/s | min dihedral ° | max dihedral ° | tets < 5° | of which all 4 vertices on the surface | vol err | status |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
         for r in &rows {
             let g = |k: &str| r.stats.as_ref().map(|s| s[k].clone()).unwrap_or(Value::Null);
@@ -627,10 +667,17 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
                 r.status.replace('|', "/")
             ));
         }
+        let f2 = |x: Option<f64>| x.map(|r| format!("{r:.2}")).unwrap_or_else(|| "–".into());
         md.push_str(&format!(
-            "\nratio strata default / TetGen -pq1.414Y: **{}** (target ≤ 1); strata refine=off / TetGen -pY: **{}**\n",
-            r_q.map(|r| format!("{r:.2}")).unwrap_or_else(|| "–".into()),
-            r_b.map(|r| format!("{r:.2}")).unwrap_or_else(|| "–".into())
+            "\nCPU-time ratios: strata default / TetGen -pq1.414Y: **{}** (target ≤ 1; different sizing); \
+             strata default / TetGen -pq1.414mY with strata's sizes: **{}** (same sizing); \
+             strata refine=off / TetGen -pY: **{}** (boundary only). \
+             Throughput ratios (TetGen tets/s ÷ strata tets/s): vs -pq1.414Y {}, vs -pq1.414mY {}\n",
+            f2(r_q),
+            f2(r_m),
+            f2(r_b),
+            f2(rr_q),
+            f2(rr_m)
         ));
         if let Some(r) = rows.iter().find(|r| r.tool.starts_with("strata (default")) {
             if let Some(tm) = r.extra.get("timings_s") {
@@ -654,6 +701,8 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
             "body_triangles": body_tris.len(), "domain_triangles": dom.tris.len(), "shells": holes.len(),
             "hole_points": hp, "expected_volume": expected,
             "ratio_strata_over_tetgen_pq1414Y": r_q, "ratio_strata_bare_over_tetgen_pY": r_b,
+            "ratio_strata_over_tetgen_pq1414mY_same_sizes": r_m,
+            "throughput_ratio_tetgen_pq1414Y_over_strata": rr_q, "throughput_ratio_tetgen_pq1414mY_over_strata": rr_m,
             "rows": rows.iter().map(|r| json!({"tool": r.tool, "status": r.status, "wall_s": r.wall,
                 "cpu_s": r.time, "peak_rss_mib": r.rss, "stats": r.stats, "details": r.extra})).collect::<Vec<_>>()
         }));
