@@ -18,7 +18,7 @@
 //! nor enters an exterior tet, and it is shrunk until it is star-shaped from `p` (so that every
 //! new tet is positive, even though the mesh is no longer Delaunay).
 
-use crate::filters::{insphere_filter, orient3d_f};
+use crate::filters::insphere_filter;
 use crate::hilbert::{brio_order, SplitMix};
 use crate::tds::*;
 use crate::TetError;
@@ -209,7 +209,7 @@ impl Tetrahedralization {
         for k in 0..4 {
             q[k] = if k == i { *p } else { self.points[v[k] as usize] };
         }
-        orient3d_f(&q[0], &q[1], &q[2], &q[3])
+        crate::recover::o3d(&q[0], &q[1], &q[2], &q[3])
     }
 
     /// Visibility walk from `start` toward `p`.

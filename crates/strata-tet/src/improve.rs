@@ -48,30 +48,39 @@ pub fn dihedral_min_max(p: &[[f64; 3]; 4]) -> (f64, f64) {
 
 /// `(min, max, number of tets with an angle below 5°)` over `tets`.
 pub fn dihedral_stats(points: &[[f64; 3]], tets: &[[VertexId; 4]]) -> (f64, f64, usize) {
-    let mut mn = f64::INFINITY;
-    let mut mx: f64 = 0.0;
+    // on the cosines (acos is decreasing): two acos in all
+    let cos5 = 5.0f64.to_radians().cos();
+    let (mut cmax, mut cmin) = (-1.0f64, 1.0f64);
     let mut bad = 0;
     for t in tets {
         let p = [points[t[0].idx()], points[t[1].idx()], points[t[2].idx()], points[t[3].idx()]];
-        let (lo, hi) = dihedral_min_max(&p);
-        mn = mn.min(lo);
-        mx = mx.max(hi);
-        if lo < 5.0 {
+        let c = dihedral_cosines(&p);
+        let hi = c.iter().cloned().fold(-1.0, f64::max);
+        let lo = c.iter().cloned().fold(1.0, f64::min);
+        cmax = cmax.max(hi);
+        cmin = cmin.min(lo);
+        if hi > cos5 {
             bad += 1;
         }
     }
     if tets.is_empty() {
-        mn = 0.0;
+        return (0.0, 0.0, 0);
     }
-    (mn, mx, bad)
+    (cmax.acos().to_degrees(), cmin.acos().to_degrees(), bad)
 }
 
 /// Minimum dihedral angle (degrees) of tet `t`.
 fn min_dihedral(tds: &Tetrahedralization, t: u32) -> f64 {
+    max_dihedral_cos(tds, t).acos().to_degrees()
+}
+
+/// The largest dihedral-angle cosine of tet `t` (the cosine of its minimum dihedral angle).
+#[inline]
+fn max_dihedral_cos(tds: &Tetrahedralization, t: u32) -> f64 {
     let v = tds.tet_v[t as usize];
     let p =
         [tds.points[v[0] as usize], tds.points[v[1] as usize], tds.points[v[2] as usize], tds.points[v[3] as usize]];
-    dihedral_cosines(&p).iter().cloned().fold(-1.0, f64::max).acos().to_degrees()
+    dihedral_cosines(&p).iter().cloned().fold(-1.0, f64::max)
 }
 
 #[inline]
@@ -137,10 +146,13 @@ pub fn improve(
                 d
             }
         };
+        let cos_target = TARGET_DEG.to_radians().cos();
         let mut bad: Vec<(f64, u32)> = scan
             .into_iter()
             .filter(|&t| (t as usize) < tds.tet_v.len() && interior(tds, t))
-            .map(|t| (min_dihedral(tds, t), t))
+            .map(|t| (max_dihedral_cos(tds, t), t))
+            .filter(|x| x.0 > cos_target)
+            .map(|(c, t)| (c.acos().to_degrees(), t))
             .filter(|x| x.0 < TARGET_DEG)
             .collect();
         bad.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));

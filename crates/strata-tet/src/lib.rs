@@ -499,21 +499,42 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
             return Err(TetError::Internal("a surface point moved"));
         }
     }
-    let mut face_use: FxHashMap<[u32; 3], (u32, [u32; 3])> = FxHashMap::default();
+    let np = mesh.points.len();
     for t in &mesh.tets {
+        if t.iter().any(|x| x.idx() >= np) {
+            return Err(TetError::Internal("output tet uses a point out of range"));
+        }
         let v = [t[0].0, t[1].0, t[2].0, t[3].0];
         let p = |i: usize| &mesh.points[v[i] as usize];
-        if strata_predicates::orient3d(p(0), p(1), p(2), p(3)) != Sign::Positive {
+        if filters::orient3d_f(p(0), p(1), p(2), p(3)) != Sign::Positive {
             return Err(TetError::Internal("output tet not positive"));
         }
+    }
+    // faces bucketed by their smallest vertex (a counting sort, linear), each bucket sorted
+    // by the two others: equal neighbours are the two sides of one face
+    let mut start = vec![0u32; np + 1];
+    for t in &mesh.tets {
         for f in 0..4 {
-            let fv = tds::FACE_VERTS[f].map(|k| v[k]);
-            let e = face_use.entry(flips::face_key(fv)).or_insert((0, fv));
-            e.0 += 1;
-            e.1 = fv;
+            let m = tds::FACE_VERTS[f].iter().map(|&k| t[k].0).min().unwrap_or(0);
+            start[m as usize + 1] += 1;
         }
     }
-    let mut used = vec![false; mesh.points.len()];
+    for i in 0..np {
+        start[i + 1] += start[i];
+    }
+    // (second, third vertex of the sorted face, 4 * tet + face)
+    let mut faces = vec![(0u32, 0u32, 0u32); start[np] as usize];
+    let mut fill = start.clone();
+    for (ti, t) in mesh.tets.iter().enumerate() {
+        for f in 0..4 {
+            let mut k = tds::FACE_VERTS[f].map(|k| t[k].0);
+            k.sort_unstable();
+            let slot = &mut fill[k[0] as usize];
+            faces[*slot as usize] = (k[1], k[2], (ti as u32) << 2 | f as u32);
+            *slot += 1;
+        }
+    }
+    let mut used = vec![false; np];
     for t in &mesh.tets {
         for x in t {
             used[x.idx()] = true;
@@ -522,16 +543,47 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
     if used.iter().skip(surface.points.len()).any(|u| !u) {
         return Err(TetError::Internal("an interior point is not used by any tet"));
     }
-    let mut on_boundary = 0usize;
-    for (i, t) in surface.tris.iter().enumerate() {
-        let v = [t[0].0, t[1].0, t[2].0];
-        match face_use.get(&flips::face_key(v)) {
-            Some(&(1, fv)) if regions::same_cyclic(fv, v) => on_boundary += 1,
-            _ => return Err(TetError::UnrecoverableFace { tri: i as u32 }),
+    let mut singles = 0usize;
+    for a in 0..np {
+        let bucket = &mut faces[start[a] as usize..start[a + 1] as usize];
+        bucket.sort_unstable();
+        let mut i = 0;
+        while i < bucket.len() {
+            let mut j = i + 1;
+            while j < bucket.len() && bucket[j].0 == bucket[i].0 && bucket[j].1 == bucket[i].1 {
+                j += 1;
+            }
+            match j - i {
+                1 => singles += 1,
+                2 => {}
+                _ => return Err(TetError::Internal("output faces are not conforming")),
+            }
+            i = j;
         }
     }
-    let singles = face_use.values().filter(|x| x.0 == 1).count();
-    if singles != on_boundary || face_use.values().any(|x| x.0 > 2) {
+    // every surface triangle: a face of exactly one tet, on its normal side
+    for (i, t) in surface.tris.iter().enumerate() {
+        let v = [t[0].0, t[1].0, t[2].0];
+        let mut k = v;
+        k.sort_unstable();
+        let bad = TetError::UnrecoverableFace { tri: i as u32 };
+        if k[2] as usize >= np {
+            return Err(bad);
+        }
+        let bucket = &faces[start[k[0] as usize] as usize..start[k[0] as usize + 1] as usize];
+        let lo = bucket.partition_point(|x| (x.0, x.1) < (k[1], k[2]));
+        let n = bucket[lo..].iter().take_while(|x| (x.0, x.1) == (k[1], k[2])).count();
+        if n != 1 {
+            return Err(bad);
+        }
+        let q = bucket[lo].2;
+        let tet = &mesh.tets[(q >> 2) as usize];
+        let fv = tds::FACE_VERTS[(q & 3) as usize].map(|k| tet[k].0);
+        if !regions::same_cyclic(fv, v) {
+            return Err(bad);
+        }
+    }
+    if singles != surface.tris.len() {
         return Err(TetError::Internal("output faces are not conforming"));
     }
     // volume: the tets must fill exactly the region the surface encloses (divergence theorem;

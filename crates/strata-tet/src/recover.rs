@@ -65,35 +65,53 @@ pub struct RecoveryStats {
     pub num_steiner_interior: usize,
 }
 
+/// `orient3d` (exact): zero at once when the four points lie on one axis-aligned plane (the
+/// same coordinate, exactly), the common degenerate case here (farfield box faces, symmetry
+/// planes) that the floating-point filter cannot decide and that would otherwise take the
+/// full exact evaluation; otherwise [`orient3d_f`].
+#[inline]
+pub(crate) fn o3d(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
+    if on_axis_plane(a, b, c, d) {
+        return Sign::Zero;
+    }
+    orient3d_f(a, b, c, d)
+}
+
+/// True when the four points have one coordinate exactly equal (exact test).
+#[inline]
+pub(crate) fn on_axis_plane(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> bool {
+    (0..3).any(|k| a[k] == b[k] && a[k] == c[k] && a[k] == d[k])
+}
+
 /// Exact: the open segment `pq` crosses the open triangle `abc` transversally.
 #[inline]
 pub fn seg_cross_tri(p: &[f64; 3], q: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
-    let o1 = orient3d_f(a, b, c, p);
-    let o2 = orient3d_f(a, b, c, q);
+    let o1 = o3d(a, b, c, p);
+    let o2 = o3d(a, b, c, q);
     if o1 == Sign::Zero || o2 == Sign::Zero || o1 == o2 {
         return false;
     }
-    let s1 = orient3d_f(p, q, a, b);
+    let s1 = o3d(p, q, a, b);
     if s1 == Sign::Zero {
         return false;
     }
-    let s2 = orient3d_f(p, q, b, c);
+    let s2 = o3d(p, q, b, c);
     if s2 != s1 {
         return false;
     }
-    orient3d_f(p, q, c, a) == s1
+    o3d(p, q, c, a) == s1
 }
 
 /// Like [`seg_cross_tri`] but also true when the segment passes through an edge or a vertex of
 /// the triangle (closed triangle, open segment, transversal).
 #[inline]
 pub(crate) fn seg_hits_tri_closed(p: &[f64; 3], q: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
-    let o1 = orient3d_f(a, b, c, p);
-    let o2 = orient3d_f(a, b, c, q);
+    let o1 = o3d(a, b, c, p);
+    let o2 = o3d(a, b, c, q);
     if o1 == Sign::Zero || o2 == Sign::Zero || o1 == o2 {
         return false;
     }
-    let s = [orient3d_f(p, q, a, b), orient3d_f(p, q, b, c), orient3d_f(p, q, c, a)];
+    let s = [o3d(p, q, a, b), o3d(p, q, b, c), o3d(p, q, c, a)];
     !(s.contains(&Sign::Positive) && s.contains(&Sign::Negative))
 }
 
@@ -104,7 +122,7 @@ fn proj(p: &[f64; 3], k: usize) -> [f64; 2] {
 /// Exact: the segments `ab` and `pq` (four distinct points) are coplanar and cross at a point
 /// interior to both, or overlap collinearly.
 pub(crate) fn seg_cross_seg(a: &[f64; 3], b: &[f64; 3], p: &[f64; 3], q: &[f64; 3]) -> bool {
-    if orient3d_f(a, b, p, q) != Sign::Zero {
+    if o3d(a, b, p, q) != Sign::Zero {
         return false;
     }
     for k in 0..3 {

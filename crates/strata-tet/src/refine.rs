@@ -134,6 +134,9 @@ const MAX_SEGMENTS: usize = 4;
 /// region is rejected (the tet on that face would be flat).
 const FACE_EXCLUSION: f64 = 0.5;
 
+/// Edges longer than this many times the mean size of their ends get candidates.
+const LONG_EDGE: f64 = 1.4;
+
 /// Leaf size of the [`SizeField`] tree.
 const KD_LEAF: usize = 8;
 
@@ -230,16 +233,19 @@ impl SizeField {
                 continue;
             }
             let [a, b] = node.5;
-            let (da, db) = (self.box_dist(a as usize, x), self.box_dist(b as usize, x));
-            // push the farther child first, so the nearer one is searched first
-            if da <= db {
-                stack[sp] = b;
-                stack[sp + 1] = a;
-            } else {
-                stack[sp] = a;
-                stack[sp + 1] = b;
+            // lower bounds of the children; a child that cannot beat the best is not pushed,
+            // and the one with the smaller bound is searched first
+            let la = self.nodes[a as usize].2 + self.slope * self.box_dist(a as usize, x);
+            let lb = self.nodes[b as usize].2 + self.slope * self.box_dist(b as usize, x);
+            let (first, lf, second, ls) = if la <= lb { (a, la, b, lb) } else { (b, lb, a, la) };
+            if ls < best {
+                stack[sp] = second;
+                sp += 1;
             }
-            sp += 2;
+            if lf < best {
+                stack[sp] = first;
+                sp += 1;
+            }
         }
         best
     }
@@ -285,6 +291,7 @@ pub fn refine(
         cons.tris.iter().flat_map(|t| (0..3).map(move |e| edge_key(t[e], t[(e + 1) % 3]))).collect();
     let budget_pts = params.max_interior_points;
     let mut fresh: Option<Vec<u32>> = None;
+    let mut seen: FxHashSet<(u32, u32)> = FxHashSet::default();
     let mut added = 0usize;
     for round in 0..40 {
         // candidates from interior edges (deduplicated by sorting, deterministic order)
@@ -294,13 +301,23 @@ pub fn refine(
         let mut edges: Vec<(u32, u32, u32)> = Vec::new();
         let scan: Vec<u32> = match fresh.take() {
             None => (0..tds.tet_v.len() as u32).collect(),
-            Some(mut f) => {
-                f.sort_unstable();
-                f.dedup();
-                f
+            Some(f) => {
+                // the live tets among those created in the last round, once each (a tet
+                // slot freed and reused again is listed twice)
+                let m = tds.new_mark();
+                let mut out = Vec::with_capacity(f.len());
+                for t in f {
+                    if tds.is_live(t) && tds.mark[t as usize] != m {
+                        tds.mark[t as usize] = m;
+                        out.push(t);
+                    }
+                }
+                out
             }
         };
         let mut next_fresh: Vec<u32> = Vec::new();
+        // long edges, each once, in scan order (deterministic)
+        seen.clear();
         for t in scan {
             if !tds.is_live(t) || tds.tet_flags[t as usize] & FLAG_EXTERIOR != 0 || tds.is_ghost(t) {
                 continue;
@@ -308,16 +325,14 @@ pub fn refine(
             let v = tds.tet_v[t as usize];
             for [i, j] in EDGES {
                 let (a, b) = edge_key(v[i], v[j]);
-                let (pa, pb) = (tds.points[a as usize], tds.points[b as usize]);
-                let len = norm(&sub(&pa, &pb));
-                if len * 2.0 / (h[a as usize] + h[b as usize]) > 1.4 {
+                let d = sub(&tds.points[a as usize], &tds.points[b as usize]);
+                let lim = LONG_EDGE * 0.5 * (h[a as usize] + h[b as usize]);
+                if dot(&d, &d) > lim * lim && seen.insert((a, b)) {
                     edges.push((a, b, t));
                 }
             }
         }
-        edges.sort_unstable_by_key(|e| (e.0, e.1));
-        edges.dedup_by_key(|e| (e.0, e.1));
-        let mut cand: Vec<([f64; 3], u32)> = Vec::new();
+        let mut cand: Vec<([f64; 3], u32, u32, u32)> = Vec::new();
         for &(a, b, t) in &edges {
             if surf_edges.contains(&(a, b)) {
                 continue;
@@ -334,7 +349,7 @@ pub fn refine(
             for s in 1..m {
                 let s = s as f64 / m as f64;
                 let p = [pa[0] + s * (pb[0] - pa[0]), pa[1] + s * (pb[1] - pa[1]), pa[2] + s * (pb[2] - pa[2])];
-                cand.push((p, t));
+                cand.push((p, t, a, b));
             }
         }
         if cand.is_empty() {
@@ -347,19 +362,26 @@ pub fn refine(
             if added >= budget_pts {
                 break;
             }
-            let (p, t_hint) = cand[ci as usize];
-            // candidates are in BRIO order: the last inserted point is the best walk start,
-            // except at the first one (the tet the candidate came from may be reused)
-            let start = if inserted == 0 && tds.is_live(t_hint) { t_hint } else { ins.hint };
-            let loc = tds.locate_counted(&p, start, &mut ins.rng);
-            let t0 = match loc {
-                Ok((Location::Tet(t), steps)) => {
-                    ins.num_walk_steps += steps as u64;
-                    t
+            let (p, t_hint, ea, eb) = cand[ci as usize];
+            // the tet the candidate's edge came from, while it still has that edge, holds the
+            // candidate on its edge (up to rounding, which the star-shaped repair of the
+            // cavity absorbs): no walk. Otherwise walk from the last inserted point (the
+            // candidates are in BRIO order).
+            let t0 = if tds.is_live(t_hint) && {
+                let v = &tds.tet_v[t_hint as usize];
+                v.contains(&ea) && v.contains(&eb)
+            } {
+                t_hint
+            } else {
+                match tds.locate_counted(&p, ins.hint, &mut ins.rng) {
+                    Ok((Location::Tet(t), steps)) => {
+                        ins.num_walk_steps += steps as u64;
+                        t
+                    }
+                    Ok((Location::Vertex(_), _)) => continue,
+                    Err(TetError::BudgetExceeded { .. }) => continue,
+                    Err(e) => return Err(e),
                 }
-                Ok((Location::Vertex(_), _)) => continue,
-                Err(TetError::BudgetExceeded { .. }) => continue,
-                Err(e) => return Err(e),
             };
             ins.hint = t0;
             if tds.is_ghost(t0) || tds.tet_flags[t0 as usize] & FLAG_EXTERIOR != 0 {
