@@ -40,6 +40,8 @@ pub enum Location {
 pub struct Inserter {
     pub(crate) cavity: Vec<u32>,
     pub(crate) stack: Vec<u32>,
+    /// Scratch of the cavity repair.
+    reach: Vec<u32>,
     pub(crate) bnd: Vec<([u32; 4], u32, bool)>,
     new_tets: Vec<u32>,
     pub(crate) edge_map: EdgeTable,
@@ -120,6 +122,7 @@ impl Default for Inserter {
         Inserter {
             cavity: Vec::new(),
             stack: Vec::new(),
+            reach: Vec::new(),
             bnd: Vec::new(),
             new_tets: Vec::new(),
             edge_map: EdgeTable::default(),
@@ -439,6 +442,7 @@ impl Tetrahedralization {
     ) -> Result<bool, TetError> {
         for _ in 0..10_000 {
             let mut changed = true;
+            let mut removed = false;
             while changed {
                 changed = false;
                 let mut k = 0;
@@ -462,15 +466,23 @@ impl Tetrahedralization {
                         self.mark[t as usize] = rejected;
                         ins.cavity.swap_remove(k);
                         changed = true;
+                        removed = true;
                     } else {
                         k += 1;
                     }
                 }
             }
+            if !removed {
+                // nothing removed: the region is still connected from t0 across unconstrained
+                // faces (find_cavity grew it so, or the last pass below kept only that part)
+                return Ok(true);
+            }
             let reach = self.new_mark();
             ins.stack.clear();
             ins.stack.push(t0);
-            let mut reached = vec![t0];
+            let mut reached = std::mem::take(&mut ins.reach);
+            reached.clear();
+            reached.push(t0);
             self.mark[t0 as usize] = reach;
             while let Some(t) = ins.stack.pop() {
                 for f in 0..4 {
@@ -494,7 +506,8 @@ impl Tetrahedralization {
                 self.mark[t as usize] = in_cav;
             }
             let same = reached.len() == ins.cavity.len();
-            ins.cavity = reached;
+            std::mem::swap(&mut ins.cavity, &mut reached);
+            ins.reach = reached;
             if same {
                 return Ok(true);
             }
@@ -612,6 +625,7 @@ pub fn delaunay_with_stats(points: &[[f64; 3]]) -> Result<(Tetrahedralization, I
 }
 
 /// Inserts the vertices of `order` (all ids into `tds.points`) into an empty `tds`.
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn build_into(tds: &mut Tetrahedralization, order: &[u32], ins: &mut Inserter) -> Result<(), TetError> {
     let first = initial_simplex(&tds.points, order)?;
     let t0 = tds.init_first(first)?;

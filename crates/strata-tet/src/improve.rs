@@ -18,16 +18,20 @@ use strata_predicates::Sign;
 /// Cosines of the six dihedral angles of the tet `p` (edge order of [`EDGES`]).
 #[inline]
 pub fn dihedral_cosines(p: &[[f64; 3]; 4]) -> [f64; 6] {
-    // angle at edge (i, j) between faces (i, j, k) and (i, j, l)
+    // the angle at edge (i, j) is the one between the two faces through it, the faces
+    // opposite the other two vertices k and l: cos = -n_k·n_l / (|n_k||n_l|) for the face
+    // normals n_f (all pointing inward, or all outward). Four cross products instead of twelve.
+    let mut n = [[0.0f64; 3]; 4];
+    let mut len = [0.0f64; 4];
+    for f in 0..4 {
+        let [a, b, c] = FACE_VERTS[f];
+        n[f] = cross(&sub(&p[b], &p[a]), &sub(&p[c], &p[a]));
+        len[f] = norm(&n[f]);
+    }
     let mut out = [0.0; 6];
-    for (n, [i, j]) in EDGES.iter().enumerate() {
+    for (e, [i, j]) in EDGES.iter().enumerate() {
         let (k, l) = other_two(*i, *j);
-        let e = sub(&p[*j], &p[*i]);
-        let u = sub(&p[k], &p[*i]);
-        let w = sub(&p[l], &p[*i]);
-        let n1 = cross(&e, &u);
-        let n2 = cross(&e, &w);
-        out[n] = (dot(&n1, &n2) / (norm(&n1) * norm(&n2)).max(f64::MIN_POSITIVE)).clamp(-1.0, 1.0);
+        out[e] = (-dot(&n[k], &n[l]) / (len[k] * len[l]).max(f64::MIN_POSITIVE)).clamp(-1.0, 1.0);
     }
     out
 }
@@ -636,4 +640,37 @@ fn smooth_vertex(tds: &mut Tetrahedralization, v: u32, star: &mut Vec<u32>) -> b
     }
     tds.points[v as usize] = best.1;
     best.1 != old
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dihedral_cosines_match_strata_mesh() {
+        let tets = [
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[0.1, -0.3, 0.2], [2.0, 0.1, -0.4], [0.3, 1.7, 0.5], [0.2, 0.4, 0.01]],
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.5, 0.5, 1e-3]],
+        ];
+        for p in &tets {
+            // per edge (i, j): the angle between the half-planes from the edge to k and to l
+            let c = dihedral_cosines(p);
+            for (n, [i, j]) in EDGES.iter().enumerate() {
+                let (k, l) = other_two(*i, *j);
+                let e = sub(&p[*j], &p[*i]);
+                let n1 = cross(&e, &sub(&p[k], &p[*i]));
+                let n2 = cross(&e, &sub(&p[l], &p[*i]));
+                let want = dot(&n1, &n2) / (norm(&n1) * norm(&n2));
+                assert!((c[n] - want).abs() < 1e-9, "edge {n}: {} vs {want}", c[n]);
+            }
+            let mut a = dihedral_angles(p);
+            let mut b = strata_mesh::quality::tet_dihedral_angles(p);
+            a.sort_by(f64::total_cmp);
+            b.sort_by(f64::total_cmp);
+            for k in 0..6 {
+                assert!((a[k] - b[k]).abs() < 1e-9, "{a:?} vs {b:?}");
+            }
+        }
+    }
 }

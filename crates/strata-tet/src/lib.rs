@@ -381,14 +381,10 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         ]);
     }
     let t = Instant::now();
-    let mut tds = Tetrahedralization::with_points(pts.clone());
-    let order = hilbert::brio_order(&pts, 0x5eed_1234);
-    let mut ins = delaunay::Inserter::default();
-    ins.track_vertices = false;
-    let built = delaunay::build_into(&mut tds, &order, &mut ins);
-    ins.track_vertices = true;
+    // the bulk kernel of `delaunay()`: the symbolic perturbation is keyed by these ids, so the
+    // triangulation is the same unique (perturbed) Delaunay one the incremental kernel builds
+    let (mut tds, mut ins) = delaunay::delaunay_with_stats(&pts)?;
     tds.rebuild_vertex_tet();
-    built?;
     tm.delaunay = t.elapsed().as_secs_f64();
 
     let tris: Vec<[u32; 3]> = surface.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect();

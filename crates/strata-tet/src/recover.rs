@@ -201,12 +201,22 @@ pub(crate) fn row_touched(pts: &[[f64; 3]], v: &[u32; 4], tris: &[[u32; 3]], seg
     }
     let p = |x: u32| &pts[x as usize];
     for tri in tris {
+        // the side of each tet vertex once (4 orientations instead of 2 per edge); only the
+        // edges with ends strictly on opposite sides can cross (seg_hits_tri_closed)
+        let (ta, tb, tc) = (p(tri[0]), p(tri[1]), p(tri[2]));
+        let side = v.map(|x| if tri.contains(&x) { Sign::Zero } else { o3d(ta, tb, tc, p(x)) });
+        let pos = side.contains(&Sign::Positive);
+        let neg = side.contains(&Sign::Negative);
+        if !(pos && neg) {
+            continue;
+        }
         for [i, j] in EDGES {
-            let (a, b) = (v[i], v[j]);
-            if tri.contains(&a) || tri.contains(&b) {
+            if side[i] == Sign::Zero || side[j] == Sign::Zero || side[i] == side[j] {
                 continue;
             }
-            if seg_hits_tri_closed(p(a), p(b), p(tri[0]), p(tri[1]), p(tri[2])) {
+            let (a, b) = (p(v[i]), p(v[j]));
+            let s = [o3d(a, b, ta, tb), o3d(a, b, tb, tc), o3d(a, b, tc, ta)];
+            if !(s.contains(&Sign::Positive) && s.contains(&Sign::Negative)) {
                 return true;
             }
         }
