@@ -138,6 +138,7 @@ pub fn improve(
     // tets to look at in the next round (all of them in the first): the bad ones and every
     // tet created or moved since
     let mut dirty: Option<Vec<u32>> = None;
+    let mut vmark: Vec<u32> = Vec::new();
     for round in 0..MAX_ROUNDS {
         let mut changed = 0;
         let mut next: Vec<u32> = Vec::new();
@@ -185,7 +186,6 @@ pub fn improve(
                 }
             }
         }
-        next.extend(bad.iter().map(|x| x.1));
         // circumcenter insertion for the ones still bad (from round 1 on, so that flips go first)
         if INSERT_CIRCUMCENTERS && round + 1 < MAX_ROUNDS {
             let still: Vec<u32> =
@@ -257,6 +257,24 @@ pub fn improve(
         }
         if changed == 0 {
             break;
+        }
+        // the bad tets of this round again, but only those with a vertex on a tet created or
+        // moved in it: every operation on a tet reads only tets through its vertices (edge
+        // rings, vertex stars, the two layers of neighbours), so one that failed on a tet
+        // whose vertices' tets did not change fails again
+        let stamp = round as u32 + 1;
+        vmark.resize(tds.points.len(), 0);
+        for &t in &next {
+            for &x in &tds.tet_v[t as usize] {
+                if x != GHOST {
+                    vmark[x as usize] = stamp;
+                }
+            }
+        }
+        for &(_, t) in &bad {
+            if interior(tds, t) && tds.tet_v[t as usize].iter().any(|&x| x != GHOST && vmark[x as usize] == stamp) {
+                next.push(t);
+            }
         }
         dirty = Some(next);
     }
