@@ -18,7 +18,7 @@
 //! nor enters an exterior tet, and it is shrunk until it is star-shaped from `p` (so that every
 //! new tet is positive, even though the mesh is no longer Delaunay).
 
-use crate::filters::{insphere_filter, orient3d_f};
+use crate::filters::insphere_filter;
 use crate::hilbert::{brio_order, SplitMix};
 use crate::tds::*;
 use crate::TetError;
@@ -40,10 +40,14 @@ pub enum Location {
 pub struct Inserter {
     pub(crate) cavity: Vec<u32>,
     pub(crate) stack: Vec<u32>,
+    /// Scratch of the cavity repair.
+    reach: Vec<u32>,
     pub(crate) bnd: Vec<([u32; 4], u32, bool)>,
     new_tets: Vec<u32>,
     pub(crate) edge_map: EdgeTable,
     pub(crate) rng: SplitMix,
+    /// The `(in cavity, rejected)` marks of the last [`Tetrahedralization::find_cavity`].
+    marks: (u32, u32),
     /// Last created tet (walk start).
     pub hint: u32,
     /// Keep `vertex_tet` current on every insertion (true). The bulk construction turns it off
@@ -118,10 +122,12 @@ impl Default for Inserter {
         Inserter {
             cavity: Vec::new(),
             stack: Vec::new(),
+            reach: Vec::new(),
             bnd: Vec::new(),
             new_tets: Vec::new(),
             edge_map: EdgeTable::default(),
             rng: SplitMix::default(),
+            marks: (0, 0),
             hint: 0,
             track_vertices: true,
             num_walk_steps: 0,
@@ -206,7 +212,7 @@ impl Tetrahedralization {
         for k in 0..4 {
             q[k] = if k == i { *p } else { self.points[v[k] as usize] };
         }
-        orient3d_f(&q[0], &q[1], &q[2], &q[3])
+        crate::recover::o3d(&q[0], &q[1], &q[2], &q[3])
     }
 
     /// Visibility walk from `start` toward `p`.
@@ -341,11 +347,36 @@ impl Tetrahedralization {
         ins: &mut Inserter,
         constrained: bool,
     ) -> Result<bool, TetError> {
+        if !self.find_cavity(pi, t0, ins, constrained, &mut |_, _| true) {
+            return Ok(false);
+        }
+        self.commit_cavity(pi, t0, ins, constrained)
+    }
+
+    /// First half of a Bowyer–Watson insertion: grows the conflict region of `pi` from `t0`
+    /// into [`Inserter::cavity`] without changing the mesh (in `constrained` mode it never
+    /// crosses a constrained face nor enters an exterior tet). `visit(tds, t)` is called for
+    /// every tet as it joins the region (`t0` first); returning false abandons the insertion
+    /// (the result is then false and the mesh unchanged). On true the caller may inspect the
+    /// region and then call [`Self::commit_cavity`] (with no other insertion or marking in
+    /// between) or simply drop it.
+    pub(crate) fn find_cavity(
+        &mut self,
+        pi: u32,
+        t0: u32,
+        ins: &mut Inserter,
+        constrained: bool,
+        visit: &mut dyn FnMut(&Tetrahedralization, u32) -> bool,
+    ) -> bool {
         let p = self.points[pi as usize];
         let in_cav = self.new_mark();
         let rejected = self.new_mark();
+        ins.marks = (in_cav, rejected);
         ins.cavity.clear();
         ins.stack.clear();
+        if !visit(self, t0) {
+            return false;
+        }
         self.mark[t0 as usize] = in_cav;
         ins.cavity.push(t0);
         ins.stack.push(t0);
@@ -364,6 +395,9 @@ impl Tetrahedralization {
                     continue;
                 }
                 if self.in_conflict(u, &p, pi) {
+                    if !visit(self, u) {
+                        return false;
+                    }
                     self.mark[u as usize] = in_cav;
                     ins.cavity.push(u);
                     ins.stack.push(u);
@@ -372,6 +406,22 @@ impl Tetrahedralization {
                 }
             }
         }
+        true
+    }
+
+    /// Second half of a Bowyer–Watson insertion: replaces the region found by the last
+    /// [`Self::find_cavity`] for `pi` from `t0` by the cone of its boundary to `pi` (in
+    /// `constrained` mode after shrinking it to be star-shaped from `pi`; `Ok(false)`, mesh
+    /// unchanged, when `t0` itself would have to go).
+    pub(crate) fn commit_cavity(
+        &mut self,
+        pi: u32,
+        t0: u32,
+        ins: &mut Inserter,
+        constrained: bool,
+    ) -> Result<bool, TetError> {
+        let p = self.points[pi as usize];
+        let (in_cav, rejected) = ins.marks;
         if constrained && !self.repair_cavity(&p, t0, ins, in_cav, rejected)? {
             return Ok(false);
         }
@@ -392,6 +442,7 @@ impl Tetrahedralization {
     ) -> Result<bool, TetError> {
         for _ in 0..10_000 {
             let mut changed = true;
+            let mut removed = false;
             while changed {
                 changed = false;
                 let mut k = 0;
@@ -415,15 +466,23 @@ impl Tetrahedralization {
                         self.mark[t as usize] = rejected;
                         ins.cavity.swap_remove(k);
                         changed = true;
+                        removed = true;
                     } else {
                         k += 1;
                     }
                 }
             }
+            if !removed {
+                // nothing removed: the region is still connected from t0 across unconstrained
+                // faces (find_cavity grew it so, or the last pass below kept only that part)
+                return Ok(true);
+            }
             let reach = self.new_mark();
             ins.stack.clear();
             ins.stack.push(t0);
-            let mut reached = vec![t0];
+            let mut reached = std::mem::take(&mut ins.reach);
+            reached.clear();
+            reached.push(t0);
             self.mark[t0 as usize] = reach;
             while let Some(t) = ins.stack.pop() {
                 for f in 0..4 {
@@ -447,7 +506,8 @@ impl Tetrahedralization {
                 self.mark[t as usize] = in_cav;
             }
             let same = reached.len() == ins.cavity.len();
-            ins.cavity = reached;
+            std::mem::swap(&mut ins.cavity, &mut reached);
+            ins.reach = reached;
             if same {
                 return Ok(true);
             }
@@ -565,6 +625,7 @@ pub fn delaunay_with_stats(points: &[[f64; 3]]) -> Result<(Tetrahedralization, I
 }
 
 /// Inserts the vertices of `order` (all ids into `tds.points`) into an empty `tds`.
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn build_into(tds: &mut Tetrahedralization, order: &[u32], ins: &mut Inserter) -> Result<(), TetError> {
     let first = initial_simplex(&tds.points, order)?;
     let t0 = tds.init_first(first)?;

@@ -18,16 +18,20 @@ use strata_predicates::Sign;
 /// Cosines of the six dihedral angles of the tet `p` (edge order of [`EDGES`]).
 #[inline]
 pub fn dihedral_cosines(p: &[[f64; 3]; 4]) -> [f64; 6] {
-    // angle at edge (i, j) between faces (i, j, k) and (i, j, l)
+    // the angle at edge (i, j) is the one between the two faces through it, the faces
+    // opposite the other two vertices k and l: cos = -n_k·n_l / (|n_k||n_l|) for the face
+    // normals n_f (all pointing inward, or all outward). Four cross products instead of twelve.
+    let mut n = [[0.0f64; 3]; 4];
+    let mut len = [0.0f64; 4];
+    for f in 0..4 {
+        let [a, b, c] = FACE_VERTS[f];
+        n[f] = cross(&sub(&p[b], &p[a]), &sub(&p[c], &p[a]));
+        len[f] = norm(&n[f]);
+    }
     let mut out = [0.0; 6];
-    for (n, [i, j]) in EDGES.iter().enumerate() {
+    for (e, [i, j]) in EDGES.iter().enumerate() {
         let (k, l) = other_two(*i, *j);
-        let e = sub(&p[*j], &p[*i]);
-        let u = sub(&p[k], &p[*i]);
-        let w = sub(&p[l], &p[*i]);
-        let n1 = cross(&e, &u);
-        let n2 = cross(&e, &w);
-        out[n] = (dot(&n1, &n2) / (norm(&n1) * norm(&n2)).max(f64::MIN_POSITIVE)).clamp(-1.0, 1.0);
+        out[e] = (-dot(&n[k], &n[l]) / (len[k] * len[l]).max(f64::MIN_POSITIVE)).clamp(-1.0, 1.0);
     }
     out
 }
@@ -48,30 +52,39 @@ pub fn dihedral_min_max(p: &[[f64; 3]; 4]) -> (f64, f64) {
 
 /// `(min, max, number of tets with an angle below 5°)` over `tets`.
 pub fn dihedral_stats(points: &[[f64; 3]], tets: &[[VertexId; 4]]) -> (f64, f64, usize) {
-    let mut mn = f64::INFINITY;
-    let mut mx: f64 = 0.0;
+    // on the cosines (acos is decreasing): two acos in all
+    let cos5 = 5.0f64.to_radians().cos();
+    let (mut cmax, mut cmin) = (-1.0f64, 1.0f64);
     let mut bad = 0;
     for t in tets {
         let p = [points[t[0].idx()], points[t[1].idx()], points[t[2].idx()], points[t[3].idx()]];
-        let (lo, hi) = dihedral_min_max(&p);
-        mn = mn.min(lo);
-        mx = mx.max(hi);
-        if lo < 5.0 {
+        let c = dihedral_cosines(&p);
+        let hi = c.iter().cloned().fold(-1.0, f64::max);
+        let lo = c.iter().cloned().fold(1.0, f64::min);
+        cmax = cmax.max(hi);
+        cmin = cmin.min(lo);
+        if hi > cos5 {
             bad += 1;
         }
     }
     if tets.is_empty() {
-        mn = 0.0;
+        return (0.0, 0.0, 0);
     }
-    (mn, mx, bad)
+    (cmax.acos().to_degrees(), cmin.acos().to_degrees(), bad)
 }
 
 /// Minimum dihedral angle (degrees) of tet `t`.
 fn min_dihedral(tds: &Tetrahedralization, t: u32) -> f64 {
+    max_dihedral_cos(tds, t).acos().to_degrees()
+}
+
+/// The largest dihedral-angle cosine of tet `t` (the cosine of its minimum dihedral angle).
+#[inline]
+fn max_dihedral_cos(tds: &Tetrahedralization, t: u32) -> f64 {
     let v = tds.tet_v[t as usize];
     let p =
         [tds.points[v[0] as usize], tds.points[v[1] as usize], tds.points[v[2] as usize], tds.points[v[3] as usize]];
-    dihedral_cosines(&p).iter().cloned().fold(-1.0, f64::max).acos().to_degrees()
+    dihedral_cosines(&p).iter().cloned().fold(-1.0, f64::max)
 }
 
 #[inline]
@@ -125,6 +138,7 @@ pub fn improve(
     // tets to look at in the next round (all of them in the first): the bad ones and every
     // tet created or moved since
     let mut dirty: Option<Vec<u32>> = None;
+    let mut vmark: Vec<u32> = Vec::new();
     for round in 0..MAX_ROUNDS {
         let mut changed = 0;
         let mut next: Vec<u32> = Vec::new();
@@ -137,10 +151,13 @@ pub fn improve(
                 d
             }
         };
+        let cos_target = TARGET_DEG.to_radians().cos();
         let mut bad: Vec<(f64, u32)> = scan
             .into_iter()
             .filter(|&t| (t as usize) < tds.tet_v.len() && interior(tds, t))
-            .map(|t| (min_dihedral(tds, t), t))
+            .map(|t| (max_dihedral_cos(tds, t), t))
+            .filter(|x| x.0 > cos_target)
+            .map(|(c, t)| (c.acos().to_degrees(), t))
             .filter(|x| x.0 < TARGET_DEG)
             .collect();
         bad.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -169,7 +186,6 @@ pub fn improve(
                 }
             }
         }
-        next.extend(bad.iter().map(|x| x.1));
         // circumcenter insertion for the ones still bad (from round 1 on, so that flips go first)
         if INSERT_CIRCUMCENTERS && round + 1 < MAX_ROUNDS {
             let still: Vec<u32> =
@@ -241,6 +257,24 @@ pub fn improve(
         }
         if changed == 0 {
             break;
+        }
+        // the bad tets of this round again, but only those with a vertex on a tet created or
+        // moved in it: every operation on a tet reads only tets through its vertices (edge
+        // rings, vertex stars, the two layers of neighbours), so one that failed on a tet
+        // whose vertices' tets did not change fails again
+        let stamp = round as u32 + 1;
+        vmark.resize(tds.points.len(), 0);
+        for &t in &next {
+            for &x in &tds.tet_v[t as usize] {
+                if x != GHOST {
+                    vmark[x as usize] = stamp;
+                }
+            }
+        }
+        for &(_, t) in &bad {
+            if interior(tds, t) && tds.tet_v[t as usize].iter().any(|&x| x != GHOST && vmark[x as usize] == stamp) {
+                next.push(t);
+            }
         }
         dirty = Some(next);
     }
@@ -624,4 +658,37 @@ fn smooth_vertex(tds: &mut Tetrahedralization, v: u32, star: &mut Vec<u32>) -> b
     }
     tds.points[v as usize] = best.1;
     best.1 != old
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dihedral_cosines_match_strata_mesh() {
+        let tets = [
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[0.1, -0.3, 0.2], [2.0, 0.1, -0.4], [0.3, 1.7, 0.5], [0.2, 0.4, 0.01]],
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.5, 0.5, 1e-3]],
+        ];
+        for p in &tets {
+            // per edge (i, j): the angle between the half-planes from the edge to k and to l
+            let c = dihedral_cosines(p);
+            for (n, [i, j]) in EDGES.iter().enumerate() {
+                let (k, l) = other_two(*i, *j);
+                let e = sub(&p[*j], &p[*i]);
+                let n1 = cross(&e, &sub(&p[k], &p[*i]));
+                let n2 = cross(&e, &sub(&p[l], &p[*i]));
+                let want = dot(&n1, &n2) / (norm(&n1) * norm(&n2));
+                assert!((c[n] - want).abs() < 1e-9, "edge {n}: {} vs {want}", c[n]);
+            }
+            let mut a = dihedral_angles(p);
+            let mut b = strata_mesh::quality::tet_dihedral_angles(p);
+            a.sort_by(f64::total_cmp);
+            b.sort_by(f64::total_cmp);
+            for k in 0..6 {
+                assert!((a[k] - b[k]).abs() < 1e-9, "{a:?} vs {b:?}");
+            }
+        }
+    }
 }

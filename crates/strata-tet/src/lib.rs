@@ -381,14 +381,10 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         ]);
     }
     let t = Instant::now();
-    let mut tds = Tetrahedralization::with_points(pts.clone());
-    let order = hilbert::brio_order(&pts, 0x5eed_1234);
-    let mut ins = delaunay::Inserter::default();
-    ins.track_vertices = false;
-    let built = delaunay::build_into(&mut tds, &order, &mut ins);
-    ins.track_vertices = true;
+    // the bulk kernel of `delaunay()`: the symbolic perturbation is keyed by these ids, so the
+    // triangulation is the same unique (perturbed) Delaunay one the incremental kernel builds
+    let (mut tds, mut ins) = delaunay::delaunay_with_stats(&pts)?;
     tds.rebuild_vertex_tet();
-    built?;
     tm.delaunay = t.elapsed().as_secs_f64();
 
     let tris: Vec<[u32; 3]> = surface.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect();
@@ -420,7 +416,7 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
     }
     tm.improve = t.elapsed().as_secs_f64();
 
-    if params.verify && tds.check(false).is_err() {
+    if params.verify && !adjacency_consistent(&tds) {
         return Err(TetError::Internal("tetrahedralization invariants broken"));
     }
 
@@ -489,6 +485,43 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
     })
 }
 
+/// The structural part of [`Tetrahedralization::check`], one pass without sorting: every live
+/// tet has distinct vertices (at most one ghost), every neighbour link is live and points back,
+/// the two sides of a face have the same three vertices (the neighbour holds all three, and
+/// its opposite vertex is not one of ours), and constraint flags are mirrored. Orientation is
+/// left to [`verify_output`], which tests every output tet with the exact predicate.
+fn adjacency_consistent(tds: &Tetrahedralization) -> bool {
+    let nt = tds.tet_v.len();
+    for t in 0..nt as u32 {
+        if !tds.is_live(t) {
+            continue;
+        }
+        let v = tds.tet_v[t as usize];
+        let distinct = v[0] != v[1] && v[0] != v[2] && v[0] != v[3] && v[1] != v[2] && v[1] != v[3] && v[2] != v[3];
+        if !distinct {
+            return false;
+        }
+        for f in 0..4 {
+            let q = tds.tet_adj[t as usize][f];
+            if q == tds::NONE {
+                return false;
+            }
+            let (u, g) = ((q >> 2) as usize, (q & 3) as usize);
+            if u >= nt || !tds.is_live(u as u32) || tds.tet_adj[u][g] != (t << 2 | f as u32) {
+                return false;
+            }
+            let w = tds.tet_v[u];
+            if v.contains(&w[g]) || (0..4).any(|k| k != f && !w.contains(&v[k])) {
+                return false;
+            }
+            if tds.is_constrained(t, f) != tds.is_constrained(u as u32, g) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 /// Final consistency check of an output: every tet positive, every surface triangle a face of
 /// exactly one tet (on its normal side), every other face shared by exactly two tets, surface
 /// points unmoved, every added point used, and the tet volumes adding up to the volume the
@@ -499,21 +532,42 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
             return Err(TetError::Internal("a surface point moved"));
         }
     }
-    let mut face_use: FxHashMap<[u32; 3], (u32, [u32; 3])> = FxHashMap::default();
+    let np = mesh.points.len();
     for t in &mesh.tets {
+        if t.iter().any(|x| x.idx() >= np) {
+            return Err(TetError::Internal("output tet uses a point out of range"));
+        }
         let v = [t[0].0, t[1].0, t[2].0, t[3].0];
         let p = |i: usize| &mesh.points[v[i] as usize];
-        if strata_predicates::orient3d(p(0), p(1), p(2), p(3)) != Sign::Positive {
+        if filters::orient3d_f(p(0), p(1), p(2), p(3)) != Sign::Positive {
             return Err(TetError::Internal("output tet not positive"));
         }
+    }
+    // faces bucketed by their smallest vertex (a counting sort, linear), each bucket sorted
+    // by the two others: equal neighbours are the two sides of one face
+    let mut start = vec![0u32; np + 1];
+    for t in &mesh.tets {
         for f in 0..4 {
-            let fv = tds::FACE_VERTS[f].map(|k| v[k]);
-            let e = face_use.entry(flips::face_key(fv)).or_insert((0, fv));
-            e.0 += 1;
-            e.1 = fv;
+            let m = tds::FACE_VERTS[f].iter().map(|&k| t[k].0).min().unwrap_or(0);
+            start[m as usize + 1] += 1;
         }
     }
-    let mut used = vec![false; mesh.points.len()];
+    for i in 0..np {
+        start[i + 1] += start[i];
+    }
+    // (second, third vertex of the sorted face, 4 * tet + face)
+    let mut faces = vec![(0u32, 0u32, 0u32); start[np] as usize];
+    let mut fill = start.clone();
+    for (ti, t) in mesh.tets.iter().enumerate() {
+        for f in 0..4 {
+            let mut k = tds::FACE_VERTS[f].map(|k| t[k].0);
+            k.sort_unstable();
+            let slot = &mut fill[k[0] as usize];
+            faces[*slot as usize] = (k[1], k[2], (ti as u32) << 2 | f as u32);
+            *slot += 1;
+        }
+    }
+    let mut used = vec![false; np];
     for t in &mesh.tets {
         for x in t {
             used[x.idx()] = true;
@@ -522,16 +576,47 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
     if used.iter().skip(surface.points.len()).any(|u| !u) {
         return Err(TetError::Internal("an interior point is not used by any tet"));
     }
-    let mut on_boundary = 0usize;
-    for (i, t) in surface.tris.iter().enumerate() {
-        let v = [t[0].0, t[1].0, t[2].0];
-        match face_use.get(&flips::face_key(v)) {
-            Some(&(1, fv)) if regions::same_cyclic(fv, v) => on_boundary += 1,
-            _ => return Err(TetError::UnrecoverableFace { tri: i as u32 }),
+    let mut singles = 0usize;
+    for a in 0..np {
+        let bucket = &mut faces[start[a] as usize..start[a + 1] as usize];
+        bucket.sort_unstable();
+        let mut i = 0;
+        while i < bucket.len() {
+            let mut j = i + 1;
+            while j < bucket.len() && bucket[j].0 == bucket[i].0 && bucket[j].1 == bucket[i].1 {
+                j += 1;
+            }
+            match j - i {
+                1 => singles += 1,
+                2 => {}
+                _ => return Err(TetError::Internal("output faces are not conforming")),
+            }
+            i = j;
         }
     }
-    let singles = face_use.values().filter(|x| x.0 == 1).count();
-    if singles != on_boundary || face_use.values().any(|x| x.0 > 2) {
+    // every surface triangle: a face of exactly one tet, on its normal side
+    for (i, t) in surface.tris.iter().enumerate() {
+        let v = [t[0].0, t[1].0, t[2].0];
+        let mut k = v;
+        k.sort_unstable();
+        let bad = TetError::UnrecoverableFace { tri: i as u32 };
+        if k[2] as usize >= np {
+            return Err(bad);
+        }
+        let bucket = &faces[start[k[0] as usize] as usize..start[k[0] as usize + 1] as usize];
+        let lo = bucket.partition_point(|x| (x.0, x.1) < (k[1], k[2]));
+        let n = bucket[lo..].iter().take_while(|x| (x.0, x.1) == (k[1], k[2])).count();
+        if n != 1 {
+            return Err(bad);
+        }
+        let q = bucket[lo].2;
+        let tet = &mesh.tets[(q >> 2) as usize];
+        let fv = tds::FACE_VERTS[(q & 3) as usize].map(|k| tet[k].0);
+        if !regions::same_cyclic(fv, v) {
+            return Err(bad);
+        }
+    }
+    if singles != surface.tris.len() {
         return Err(TetError::Internal("output faces are not conforming"));
     }
     // volume: the tets must fill exactly the region the surface encloses (divergence theorem;
