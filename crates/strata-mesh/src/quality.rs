@@ -27,7 +27,7 @@ use crate::cell::{descriptor, CellKind, PYRAMID_APEX_NEIGHBOURS};
 use crate::geom::{cross, dot, norm, normalize, sub};
 use crate::volume::{CellRef, VolumeMesh};
 use rayon::prelude::*;
-use strata_predicates::{orient3d, Sign};
+use strata_predicates::{orient3d, orient3d_all_positive, Sign};
 
 /// `sin 60° = √3/2`: the ideal prism corner Jacobian (equilateral triangle, right angle).
 pub const SIN_60: f64 = 0.866_025_403_784_438_6;
@@ -255,12 +255,27 @@ pub const PRISM_CROSS_TETS: [[usize; 4]; 6] =
 /// by `orient3d`: the corner tets of [`for_each_corner_frame`] for every kind, plus for prisms
 /// the [`PRISM_CROSS_TETS`], so that every tetrahedral decomposition of a valid prism is
 /// positive even when its lateral quads are twisted.
+///
+/// All the sub-tetrahedra go through [`orient3d_all_positive`]: one semi-static error bound
+/// from the cell's bounding box decides most signs, the exact `orient3d` the rest (the same
+/// verdict as testing each with `orient3d`).
 pub fn is_valid_cell(kind: CellKind, p: &[[f64; 3]]) -> bool {
-    if num_bad_corners(kind, p) != 0 {
+    if p.len() < descriptor(kind).num_vertices {
         return false;
     }
-    kind != CellKind::Prism
-        || PRISM_CROSS_TETS.iter().all(|t| orient3d(&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]) == Sign::Positive)
+    let mut tets = [[0usize; 4]; 16];
+    let mut n = 0;
+    for_each_corner_frame(kind, |c, [a, b, d]| {
+        tets[n] = [c, a, b, d];
+        n += 1;
+    });
+    if kind == CellKind::Prism {
+        for t in PRISM_CROSS_TETS {
+            tets[n] = t;
+            n += 1;
+        }
+    }
+    orient3d_all_positive(p, &tets[..n])
 }
 
 /// The six dihedral angles of tetrahedron `p` in degrees, at edges `01, 12, 20, 03, 13, 23`
