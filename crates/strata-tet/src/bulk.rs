@@ -1,4 +1,4 @@
-//! Bulk (unconstrained) Delaunay construction over a packed tet row.
+//! Bulk (unconstrained) Delaunay construction over flat tet arrays.
 //!
 //! The same algorithm as [`crate::delaunay`] (visibility walk, Bowyer–Watson cavity, exact and
 //! symbolically perturbed predicates), so the result is the same triangulation (the perturbed
@@ -6,9 +6,13 @@
 //! (C. Marot, J. Pellerin, J.-F. Remacle, "One machine, one minute, three billion
 //! tetrahedra", IJNME 117(9), 2019, doi:10.1002/nme.5987):
 //!
-//! * a tet's four vertices, four neighbour faces and its cavity stamp share one 36-byte row, so
-//!   a conflict test on a neighbour, the stamp check before it and the relinking after it touch
-//!   one or two cache lines instead of three arrays (the kernel is memory bound at 1M points);
+//! * a tet's four vertices and its four neighbour faces are 16-byte aligned rows of two
+//!   arrays (one cache line each), its cavity stamp a `u32` of a third; the vertex and
+//!   neighbour arrays become [`Tetrahedralization::tet_v`] and `tet_adj` as they are, so there
+//!   is no copy (and no second allocation) at the end;
+//! * each point carries its differences to the point being inserted and their lifted norm
+//!   (the first rows of Shewchuk's insphere expression), computed once per insertion on first
+//!   use and shared by the insphere tests of all the tets around it (see [`Pt`]);
 //! * the cavity search (breadth first over the cavity list, per-tet stamps) collects the
 //!   boundary faces as it goes;
 //! * the new tets take the cavity's slots first;
@@ -20,7 +24,7 @@
 //!   [`crate::filters`] and the exact predicates;
 //! * the walk does not re-test the face it just crossed.
 //!
-//! The rows are unpacked into the [`Tetrahedralization`] arrays at the end.
+//! The slot arrays become the [`Tetrahedralization`] arrays at the end, in place.
 
 use crate::delaunay::{Inserter, Location};
 use crate::filters::{insphere_filter, orient3d_f};
@@ -28,14 +32,6 @@ use crate::hilbert::SplitMix;
 use crate::tds::*;
 use crate::TetError;
 use strata_predicates::{insphere_sos, orient3d, Sign};
-
-#[derive(Clone, Copy, Debug)]
-struct Row {
-    v: [u32; 4],
-    adj: [u32; 4],
-    /// Cavity stamp; [`DEAD`] for a free slot.
-    mark: u32,
-}
 
 const DEAD: u32 = u32::MAX;
 
@@ -122,17 +118,23 @@ fn orient_s(bounds: &StaticBounds, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: 
     }
 }
 
-/// The sign of `insphere` (strata convention) when the static filter certifies it.
+/// The sign of `insphere` (strata convention) when the static filter certifies it, from the
+/// [`lifted`] rows `la..ld` of `a..d` against `e`.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn insphere_s(
     bounds: &StaticBounds,
+    la: &[f64; 4],
+    lb: &[f64; 4],
+    lc: &[f64; 4],
+    ld: &[f64; 4],
     a: &[f64; 3],
     b: &[f64; 3],
     c: &[f64; 3],
     d: &[f64; 3],
     e: &[f64; 3],
 ) -> Option<Sign> {
-    let det = insphere_det(a, b, c, d, e);
+    let det = insphere_det_lifted(la, lb, lc, ld);
     // Shewchuk's insphere is positive inside for his positive orientation (our negative).
     if det > bounds.isp {
         Some(Sign::Negative)
@@ -190,17 +192,32 @@ fn mul2(x: P2, y: P2) -> P2 {
     [x[0] * y[0], x[1] * y[1]]
 }
 
+/// The differences `a - e` and the lifted `(aex aex + aey aey) + aez aez` of the stage-A
+/// expression for one vertex `a` of the determinant: `[aex, aey, aez, alift]`.
+#[inline(always)]
+fn lifted(a: &[f64; 3], e: &[f64; 3]) -> [f64; 4] {
+    let (x, y, z) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
+    [x, y, z, (x * x + y * y) + z * z]
+}
+
+/// [`insphere_det_lifted`] from the coordinates.
+#[cfg(test)]
+fn insphere_det(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
+    insphere_det_lifted(&lifted(a, e), &lifted(b, e), &lifted(c, e), &lifted(d, e))
+}
+
 /// The same determinant as the scalar stage-A expression, bit for bit (every operation is
 /// the same IEEE operation on the same operands, in the same tree; `x - (-y)` is `x + y`
-/// exactly), evaluated on pairs so that the compiler emits two-wide SSE2 arithmetic.
+/// exactly), evaluated on pairs so that the compiler emits two-wide SSE2 arithmetic, from
+/// the four vertices' [`lifted`] rows (computed once per vertex and insertion by the kernel,
+/// see [`Pt::d`]).
 #[inline(always)]
-fn insphere_det(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
-    let exy = [e[0], e[1]];
-    let pa = sub2([a[0], a[1]], exy); // (aex, aey)
-    let pb = sub2([b[0], b[1]], exy);
-    let pc = sub2([c[0], c[1]], exy);
-    let pd = sub2([d[0], d[1]], exy);
-    let (aez, bez, cez, dez) = (a[2] - e[2], b[2] - e[2], c[2] - e[2], d[2] - e[2]);
+fn insphere_det_lifted(a: &[f64; 4], b: &[f64; 4], c: &[f64; 4], d: &[f64; 4]) -> f64 {
+    let pa = [a[0], a[1]]; // (aex, aey)
+    let pb = [b[0], b[1]];
+    let pc = [c[0], c[1]];
+    let pd = [d[0], d[1]];
+    let (aez, bez, cez, dez) = (a[2], b[2], c[2], d[2]);
     let x_ac = [pa[0], pc[0]];
     let x_bd = [pb[0], pd[0]];
     let y_ac = [pa[1], pc[1]];
@@ -222,32 +239,40 @@ fn insphere_det(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64
     // (bcd, dab) = (bez cd - cez bd + dez bc, dez ab + aez bd + bez da)
     let bcd_dab = add2(sub2(mul2([bez, dez], [cd, ab]), mul2([cez, -aez], [bd, bd])), mul2([dez, bez], bc_da));
     // (alift, clift), (blift, dlift)
-    let z_ac = [aez, cez];
-    let z_bd = [bez, dez];
-    let l_ac = add2(add2(mul2(x_ac, x_ac), mul2(y_ac, y_ac)), mul2(z_ac, z_ac));
-    let l_bd = add2(add2(mul2(x_bd, x_bd), mul2(y_bd, y_bd)), mul2(z_bd, z_bd));
+    let l_ac = [a[3], c[3]];
+    let l_bd = [b[3], d[3]];
     // (dlift abc - clift dab, blift cda - alift bcd)
     let h = sub2(mul2([l_bd[1], l_bd[0]], abc_cda), mul2([l_ac[1], l_ac[0]], [bcd_dab[1], bcd_dab[0]]));
     h[0] + h[1]
 }
 
-/// A point with the kernel's per-insertion scratch beside it: its local number on the current
-/// cavity boundary is read right after its coordinates were used by the conflict tests, so
-/// it is in the same (hot) cache line. 32 bytes, so a point never straddles two lines.
+/// A point with the kernel's per-insertion scratch beside it, in the same (hot) cache line:
+/// the conflict tests of one insertion share the point's [`lifted`] row, and its local number
+/// on the cavity boundary is read right after. 64 bytes, aligned: one line per point.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 struct Pt {
     c: [f64; 3],
-    /// Stamp of the insertion that numbered `loc`.
+    /// Stamp of the insertion that computed `d` (and numbered `loc`, unless [`UNNUMBERED`]).
     stamp: u32,
     loc: u32,
+    /// `lifted(c, p)` for the point `p` being inserted.
+    d: [f64; 4],
 }
+
+/// [`Pt::loc`] of a point whose lifted row is current but which has no local number yet.
+const UNNUMBERED: u32 = u32::MAX;
 
 struct Kernel<'a> {
     pts: Vec<Pt>,
     sos: &'a [u32],
     bounds: StaticBounds,
-    rows: Vec<Row>,
+    /// Four vertices per tet slot (becomes [`Tetrahedralization::tet_v`]).
+    tv: Vec<[u32; 4]>,
+    /// Four packed neighbour faces per tet slot (becomes [`Tetrahedralization::tet_adj`]).
+    tadj: Vec<[u32; 4]>,
+    /// Cavity stamp per tet slot; [`DEAD`] for a free slot.
+    marks: Vec<u32>,
     free: Vec<u32>,
     cur: u32,
     bnd: Vec<Bnd>,
@@ -295,33 +320,37 @@ impl Kernel<'_> {
     #[inline]
     fn alloc(&mut self, v: [u32; 4]) -> Result<u32, TetError> {
         if let Some(t) = self.free.pop() {
-            self.rows[t as usize] = Row { v, adj: [NONE; 4], mark: 0 };
+            self.tv[t as usize] = v;
+            self.tadj[t as usize] = [NONE; 4];
+            self.marks[t as usize] = 0;
             return Ok(t);
         }
-        self.push_row(Row { v, adj: [NONE; 4], mark: 0 })
+        self.push_row(v, [NONE; 4])
     }
 
     #[inline]
-    fn push_row(&mut self, r: Row) -> Result<u32, TetError> {
-        let t = self.rows.len();
+    fn push_row(&mut self, v: [u32; 4], adj: [u32; 4]) -> Result<u32, TetError> {
+        let t = self.tv.len();
         if t >= MAX_TETS - 1 {
             return Err(TetError::CapacityExceeded);
         }
-        self.rows.push(r);
+        self.tv.push(v);
+        self.tadj.push(adj);
+        self.marks.push(0);
         Ok(t as u32)
     }
 
     #[inline]
     fn link(&mut self, t: u32, f: usize, u: u32, g: usize) {
-        self.rows[t as usize].adj[f] = pack(u, g);
-        self.rows[u as usize].adj[g] = pack(t, f);
+        self.tadj[t as usize][f] = pack(u, g);
+        self.tadj[u as usize][g] = pack(t, f);
     }
 
     fn new_mark(&mut self) -> u32 {
         if self.cur >= u32::MAX - 4 {
-            for r in self.rows.iter_mut() {
-                if r.mark != DEAD {
-                    r.mark = 0;
+            for m in self.marks.iter_mut() {
+                if *m != DEAD {
+                    *m = 0;
                 }
             }
             self.pts.iter_mut().for_each(|x| x.stamp = 0);
@@ -341,7 +370,7 @@ impl Kernel<'_> {
 
     #[inline]
     fn is_ghost(&self, t: u32) -> bool {
-        self.rows[t as usize].v.contains(&GHOST)
+        self.tv[t as usize].contains(&GHOST)
     }
 
     fn init_first(&mut self, v: [u32; 4]) -> Result<u32, TetError> {
@@ -361,16 +390,16 @@ impl Kernel<'_> {
         // each ghost-ghost face (a hull edge + the ghost) is shared by exactly two ghosts
         for a in 0..4 {
             for fa in 0..3 {
-                if self.rows[ghosts[a] as usize].adj[fa] != NONE {
+                if self.tadj[ghosts[a] as usize][fa] != NONE {
                     continue;
                 }
-                let mut ka = FACE_VERTS[fa].map(|k| self.rows[ghosts[a] as usize].v[k]);
+                let mut ka = FACE_VERTS[fa].map(|k| self.tv[ghosts[a] as usize][k]);
                 ka.sort_unstable();
                 'found: for &gb in &ghosts[a + 1..] {
                     for fb in 0..3 {
-                        let mut kb = FACE_VERTS[fb].map(|k| self.rows[gb as usize].v[k]);
+                        let mut kb = FACE_VERTS[fb].map(|k| self.tv[gb as usize][k]);
                         kb.sort_unstable();
-                        if ka == kb && self.rows[gb as usize].adj[fb] == NONE {
+                        if ka == kb && self.tadj[gb as usize][fb] == NONE {
                             self.link(ghosts[a], fa, gb, fb);
                             break 'found;
                         }
@@ -385,19 +414,19 @@ impl Kernel<'_> {
     /// through which a tet was entered is not tested again (`p` lies strictly on its inner side).
     fn locate(&self, p: &[f64; 3], start: u32, rng: &mut SplitMix) -> Result<(Location, usize), TetError> {
         let mut t = start;
-        if self.rows[t as usize].mark == DEAD {
-            t = (0..self.rows.len() as u32)
-                .find(|&x| self.rows[x as usize].mark != DEAD)
+        if self.marks[t as usize] == DEAD {
+            t = (0..self.marks.len() as u32)
+                .find(|&x| self.marks[x as usize] != DEAD)
                 .ok_or(TetError::Internal("empty mesh"))?;
         }
-        if let Some(g) = self.rows[t as usize].v.iter().position(|&x| x == GHOST) {
-            t = ptet(self.rows[t as usize].adj[g]);
+        if let Some(g) = self.tv[t as usize].iter().position(|&x| x == GHOST) {
+            t = ptet(self.tadj[t as usize][g]);
         }
         let mut entered = 4;
-        let budget = 64 + 4 * self.rows.len();
+        let budget = 64 + 4 * self.tv.len();
         'walk: for step in 0..budget {
             let off = (rng.next_u64() & 3) as usize;
-            let Row { v, adj, .. } = self.rows[t as usize];
+            let (v, adj) = (self.tv[t as usize], self.tadj[t as usize]);
             let mut zeros = 0;
             let mut positive_face = entered;
             for k in 0..4 {
@@ -436,33 +465,35 @@ impl Kernel<'_> {
         cavity.clear();
         {
             // local slices: the compiler keeps their bases in registers across the stores
-            let geo = Geo { pts: &self.pts, bounds: self.bounds, sos: self.sos };
-            let p = geo.pts[pi as usize].c;
-            let rows: &mut [Row] = &mut self.rows;
-            rows[t0 as usize].mark = in_cav;
+            let p = self.pts[pi as usize].c;
+            let mut geo = Geo { pts: &mut self.pts, bounds: self.bounds, sos: self.sos, stamp: in_cav };
+            let tv: &[[u32; 4]] = &self.tv;
+            let tadj: &[[u32; 4]] = &self.tadj;
+            let marks: &mut [u32] = &mut self.marks;
+            marks[t0 as usize] = in_cav;
             cavity.push(t0);
             // breadth-first search (the cavity list is the queue) of the conflict zone; a face to a non-conflicting tet is a
             // face of the cavity boundary (each is met exactly once, from its cavity side)
             let mut next = 0;
             while let Some(&t) = cavity.get(next) {
                 next += 1;
-                let Row { v, adj, .. } = rows[t as usize];
+                let (v, adj) = (tv[t as usize], tadj[t as usize]);
                 // the four neighbour stamps are loaded up front: independent misses overlap
-                let marks = adj.map(|q| rows[ptet(q) as usize].mark);
+                let mus = adj.map(|q| marks[ptet(q) as usize]);
                 for f in 0..4 {
                     let q = adj[f];
-                    let mu = marks[f];
+                    let mu = mus[f];
                     if mu == in_cav {
                         continue;
                     }
                     let u = ptet(q) as usize;
                     if mu != rejected {
-                        if geo.in_conflict(rows, &rows[u], &p, pi) {
-                            rows[u].mark = in_cav;
+                        if geo.in_conflict(tv, tadj, u, &p, pi) {
+                            marks[u] = in_cav;
                             cavity.push(u as u32);
                             continue;
                         }
-                        rows[u].mark = rejected;
+                        marks[u] = rejected;
                     }
                     let mut w = v;
                     w[f] = pi;
@@ -489,7 +520,7 @@ impl Kernel<'_> {
                     let q = &mut self.pts[x as usize];
                     (&mut q.stamp, &mut q.loc)
                 };
-                if *st != in_cav {
+                if *st != in_cav || *loc == UNNUMBERED {
                     *st = in_cav;
                     *loc = nloc;
                     nloc += 1;
@@ -498,18 +529,17 @@ impl Kernel<'_> {
             }
             let mut adj = [NONE; 4];
             adj[f] = b.q;
-            let row = Row { v: b.w, adj, mark: 0 };
-            let nt = if k < cavity.len() {
-                let t = cavity[k];
-                self.rows[t as usize] = row;
-                t
-            } else if let Some(t) = self.free.pop() {
-                self.rows[t as usize] = row;
-                t
-            } else {
-                self.push_row(row)?
+            let slot = if k < cavity.len() { Some(cavity[k]) } else { self.free.pop() };
+            let nt = match slot {
+                Some(t) => {
+                    self.tv[t as usize] = b.w;
+                    self.tadj[t as usize] = adj;
+                    self.marks[t as usize] = 0;
+                    t
+                }
+                None => self.push_row(b.w, adj)?,
             };
-            self.rows[ptet(b.q) as usize].adj[pface(b.q)] = pack(nt, f);
+            self.tadj[ptet(b.q) as usize][pface(b.q)] = pack(nt, f);
             slots.push(nt);
             small &= nloc <= MAX_LOCAL;
             if small {
@@ -523,20 +553,20 @@ impl Kernel<'_> {
             }
         }
         for &t in cavity.iter().skip(bnd.len()) {
-            self.rows[t as usize].mark = DEAD;
+            self.marks[t as usize] = DEAD;
             self.free.push(t);
         }
         if small {
             // each directed edge (a, b) meets its reverse (b, a): the neighbour across the face
-            let rows: &mut [Row] = &mut self.rows;
+            let tadj: &mut [[u32; 4]] = &mut self.tadj;
             for (b, &nt) in bnd.iter().zip(&slots) {
-                let row = &mut rows[nt as usize];
+                let row = &mut tadj[nt as usize];
                 for &(j, a, c) in &SIDES[b.f as usize] {
                     let e = self.etab[etab_index(b.loc[c], b.loc[a])];
                     if e >> 32 != in_cav as u64 {
                         return Err(TetError::Internal("cavity boundary is not a closed surface"));
                     }
-                    row.adj[j] = e as u32;
+                    row[j] = e as u32;
                 }
             }
         } else {
@@ -570,15 +600,29 @@ fn etab_index(a: u32, b: u32) -> usize {
     (((a as usize) << LOCAL_BITS) | b as usize) & (ETAB_LEN - 1)
 }
 
-/// The read-only data of the conflict tests.
-#[derive(Clone, Copy)]
+/// The data of the conflict tests of one insertion.
 struct Geo<'a> {
-    pts: &'a [Pt],
+    pts: &'a mut [Pt],
     bounds: StaticBounds,
     sos: &'a [u32],
+    /// The insertion's stamp (see [`Pt::stamp`]).
+    stamp: u32,
 }
 
 impl Geo<'_> {
+    /// The [`lifted`] row of vertex `x` against `p`, computed on its first use in the
+    /// insertion.
+    #[inline(always)]
+    fn lifted(&mut self, x: u32, p: &[f64; 3]) -> [f64; 4] {
+        let q = &mut self.pts[x as usize];
+        if q.stamp != self.stamp {
+            q.stamp = self.stamp;
+            q.loc = UNNUMBERED;
+            q.d = lifted(&q.c, p);
+        }
+        q.d
+    }
+
     #[inline(always)]
     fn orient_replace(&self, v: &[u32; 4], i: usize, p: &[f64; 3]) -> Sign {
         let q = |k: usize| if k == i { p } else { &self.pts[v[k] as usize].c };
@@ -586,9 +630,13 @@ impl Geo<'_> {
     }
 
     #[inline(always)]
-    fn finite_conflict(&self, v: &[u32; 4], p: &[f64; 3], pi: u32) -> bool {
+    fn finite_conflict(&mut self, v: &[u32; 4], p: &[f64; 3], pi: u32) -> bool {
+        let la = self.lifted(v[0], p);
+        let lb = self.lifted(v[1], p);
+        let lc = self.lifted(v[2], p);
+        let ld = self.lifted(v[3], p);
         let q = |i: usize| &self.pts[v[i] as usize].c;
-        let s = match insphere_s(&self.bounds, q(0), q(1), q(2), q(3), p) {
+        let s = match insphere_s(&self.bounds, &la, &lb, &lc, &ld, q(0), q(1), q(2), q(3), p) {
             Some(s) => s,
             None => {
                 let id = |x: u32| if self.sos.is_empty() { x } else { self.sos[x as usize] };
@@ -601,24 +649,27 @@ impl Geo<'_> {
     /// True when tet `row` conflicts with `p`: inside its perturbed circumsphere (finite tet),
     /// or beyond / on the circle of its finite face (ghost tet), as in [`crate::delaunay`].
     #[inline(always)]
-    fn in_conflict(&self, rows: &[Row], row: &Row, p: &[f64; 3], pi: u32) -> bool {
-        let g = if row.v[3] == GHOST {
+    fn in_conflict(&mut self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
+        let v = &tv[t];
+        // the kernel keeps the ghost vertex in slot 3 (the initial ghosts have it there and a
+        // new tet keeps the slots of its old one), the others are tested for totality
+        let g = if v[3] == GHOST {
             3
-        } else if row.v[0] == GHOST {
+        } else if v[0].max(v[1]).max(v[2]) != GHOST {
+            return self.finite_conflict(v, p, pi);
+        } else if v[0] == GHOST {
             0
-        } else if row.v[1] == GHOST {
+        } else if v[1] == GHOST {
             1
-        } else if row.v[2] == GHOST {
-            2
         } else {
-            return self.finite_conflict(&row.v, p, pi);
+            2
         };
-        match self.orient_replace(&row.v, g, p) {
+        match self.orient_replace(v, g, p) {
             Sign::Positive => true,
             Sign::Negative => false,
             Sign::Zero => {
-                let u = ptet(row.adj[g]);
-                self.finite_conflict(&rows[u as usize].v, p, pi)
+                let u = ptet(tadj[t][g]);
+                self.finite_conflict(&tv[u as usize], p, pi)
             }
         }
     }
@@ -641,13 +692,18 @@ pub(crate) fn build_bulk(
     let first = crate::delaunay::initial_simplex(&tds.points, order)?;
     let points = std::mem::take(&mut tds.points);
     let bounds = StaticBounds::new(&points);
-    let pts: Vec<Pt> = points.iter().map(|&c| Pt { c, stamp: 0, loc: 0 }).collect();
+    let pts: Vec<Pt> = points.iter().map(|&c| Pt { c, stamp: 0, loc: 0, d: [0.0; 4] }).collect();
     drop(points);
+    // 6.5 tets per point are expected (Delaunay of random points); the capacity is only
+    // reserved address space, the pages are touched as the slots are used
+    let cap = 7 * order.len() + 16;
     let mut k = Kernel {
         pts,
         sos: &tds.sos_ids,
         bounds,
-        rows: Vec::with_capacity(7 * order.len() + 16),
+        tv: Vec::with_capacity(cap),
+        tadj: Vec::with_capacity(cap),
+        marks: Vec::with_capacity(cap),
         free: Vec::new(),
         cur: 0,
         bnd: Vec::new(),
@@ -675,41 +731,38 @@ pub(crate) fn build_bulk(
         }
         Ok(())
     })();
-    let Kernel { mut rows, free, pts, .. } = k;
-    // Unpack from the back, shrinking the rows as we go, so that the rows and the arrays are
-    // not both fully resident (the arrays start as untouched zero pages).
-    let n = rows.len();
-    tds.tet_v = vec![[0; 4]; n];
-    tds.tet_adj = vec![[0; 4]; n];
-    tds.tet_flags = vec![0; n];
-    const CHUNK: usize = 1 << 16;
+    let Kernel { mut tv, tadj, marks, free, pts, .. } = k;
+    // The slot arrays become the output arrays in place; one backward pass renames the
+    // vertices, flags the free slots and picks each vertex's highest live slot.
+    let n = tv.len();
+    let mut flags = vec![0u8; n];
     let mut vertex_tet = vec![NONE; pts.len()];
-    let name = |x: u32| if rename.is_empty() { x } else { rename[x as usize] };
-    while !rows.is_empty() {
-        let start = rows.len().saturating_sub(CHUNK);
-        for (i, r) in rows[start..].iter().enumerate() {
-            let t = start + i;
-            let v = r.v.map(|x| if x == GHOST { GHOST } else { name(x) });
-            tds.tet_v[t] = v;
-            if r.mark == DEAD {
-                tds.tet_flags[t] = FLAG_DELETED;
-            } else {
-                for &x in &v {
-                    if x != GHOST {
-                        let e = &mut vertex_tet[x as usize];
-                        if *e == NONE || *e < t as u32 {
-                            *e = t as u32;
-                        }
+    for t in (0..n).rev() {
+        let v = &mut tv[t];
+        if !rename.is_empty() {
+            for x in v.iter_mut() {
+                if *x != GHOST {
+                    *x = rename[*x as usize];
+                }
+            }
+        }
+        if marks[t] == DEAD {
+            flags[t] = FLAG_DELETED;
+        } else {
+            for &x in v.iter() {
+                if x != GHOST {
+                    let e = &mut vertex_tet[x as usize];
+                    if *e == NONE {
+                        *e = t as u32;
                     }
                 }
             }
-            tds.tet_adj[t] = r.adj;
         }
-        rows.truncate(start);
-        rows.shrink_to(start);
     }
-    drop(rows);
-    // after the rows are gone, so that the two point copies and the rows are never all resident
+    drop(marks);
+    tds.tet_v = tv;
+    tds.tet_adj = tadj;
+    tds.tet_flags = flags;
     tds.points = pts.iter().map(|q| q.c).collect();
     drop(pts);
     tds.vertex_tet = vertex_tet;
