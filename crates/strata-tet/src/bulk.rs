@@ -42,13 +42,16 @@ const LOCAL_BITS: u32 = 7;
 const ETAB_LEN: usize = 1 << (2 * LOCAL_BITS);
 
 /// One face of the cavity boundary: the new tet `w` (the old tet with slot `f` replaced by the
-/// new point), the outer neighbour face `q`, and the local numbers of `w`'s vertices.
+/// new point), the outer neighbour face `q`, the local numbers of `w`'s vertices, and the new
+/// tet's slot `t`.
 #[derive(Clone, Copy, Debug)]
 struct Bnd {
     w: [u32; 4],
     loc: [u32; 4],
     q: u32,
     f: u32,
+    /// The new tet's slot.
+    t: u32,
 }
 
 const EPS: f64 = f64::EPSILON * 0.5; // 2^-53, Shewchuk's epsilon
@@ -273,11 +276,11 @@ struct Kernel<'a> {
     tadj: Vec<[u32; 4]>,
     /// Cavity stamp per tet slot; [`DEAD`] for a free slot.
     marks: Vec<u32>,
+    /// Slots `0..used` of the three arrays are in use; the rest are zero pages.
+    used: usize,
     free: Vec<u32>,
     cur: u32,
     bnd: Vec<Bnd>,
-    /// Slots of the new tets of the current insertion, parallel to `bnd`.
-    slots: Vec<u32>,
     /// Stamp and local number of the ghost vertex (see [`Pt`]).
     ghost_loc: [u32; 2],
     /// Directed boundary edges `(a, b)` at [`etab_index`]: `stamp << 32 | packed face`.
@@ -330,14 +333,30 @@ impl Kernel<'_> {
 
     #[inline]
     fn push_row(&mut self, v: [u32; 4], adj: [u32; 4]) -> Result<u32, TetError> {
-        let t = self.tv.len();
-        if t >= MAX_TETS - 1 {
+        let t = self.used;
+        self.grow_to(t + 1)?;
+        self.tv[t] = v;
+        self.tadj[t] = adj;
+        self.marks[t] = 0;
+        Ok(t as u32)
+    }
+
+    /// Makes `0..used` (`used >= self.used`) the slots in use; the new ones are uninitialized
+    /// (the caller writes them).
+    #[inline]
+    fn grow_to(&mut self, used: usize) -> Result<(), TetError> {
+        if used > MAX_TETS - 1 {
             return Err(TetError::CapacityExceeded);
         }
-        self.tv.push(v);
-        self.tadj.push(adj);
-        self.marks.push(0);
-        Ok(t as u32)
+        if used > self.tv.len() {
+            // past the initial estimate (not for random points): grow geometrically
+            let len = used.max(self.tv.len() + self.tv.len() / 2).min(MAX_TETS);
+            self.tv.resize(len, [0; 4]);
+            self.tadj.resize(len, [0; 4]);
+            self.marks.resize(len, 0);
+        }
+        self.used = used;
+        Ok(())
     }
 
     #[inline]
@@ -348,7 +367,7 @@ impl Kernel<'_> {
 
     fn new_mark(&mut self) -> u32 {
         if self.cur >= u32::MAX - 4 {
-            for m in self.marks.iter_mut() {
+            for m in self.marks[..self.used].iter_mut() {
                 if *m != DEAD {
                     *m = 0;
                 }
@@ -415,7 +434,7 @@ impl Kernel<'_> {
     fn locate(&self, p: &[f64; 3], start: u32, rng: &mut SplitMix) -> Result<(Location, usize), TetError> {
         let mut t = start;
         if self.marks[t as usize] == DEAD {
-            t = (0..self.marks.len() as u32)
+            t = (0..self.used as u32)
                 .find(|&x| self.marks[x as usize] != DEAD)
                 .ok_or(TetError::Internal("empty mesh"))?;
         }
@@ -423,7 +442,7 @@ impl Kernel<'_> {
             t = ptet(self.tadj[t as usize][g]);
         }
         let mut entered = 4;
-        let budget = 64 + 4 * self.tv.len();
+        let budget = 64 + 4 * self.used;
         'walk: for step in 0..budget {
             let off = (rng.next_u64() & 3) as usize;
             let (v, adj) = (self.tv[t as usize], self.tadj[t as usize]);
@@ -497,16 +516,25 @@ impl Kernel<'_> {
                     }
                     let mut w = v;
                     w[f] = pi;
-                    bnd.push(Bnd { w, loc: [0; 4], q, f: f as u32 });
+                    bnd.push(Bnd { w, loc: [0; 4], q, f: f as u32, t: NONE });
                 }
             }
         }
         ins.num_cavity_tets += cavity.len() as u64;
-        // the new tets, in the cavity's slots first; number the boundary vertices and enter
-        // each new tet's three directed boundary edges in the table
-        let mut slots = std::mem::take(&mut self.slots);
-        slots.clear();
+        // the new tets, in the cavity's slots first, then the free ones, then new slots (grown
+        // here, so that the loops below work on plain slices whose bases stay in registers)
+        let grow = bnd.len().saturating_sub(cavity.len() + self.free.len());
+        let first_new = self.used;
+        if grow > 0 {
+            self.grow_to(first_new + grow)?;
+        }
+        let Kernel { pts, tv, tadj, marks, free, ghost_loc, etab, .. } = self;
+        let (tv, tadj, marks, pts): (&mut [[u32; 4]], &mut [[u32; 4]], &mut [u32], &mut [Pt]) = (tv, tadj, marks, pts);
+        let etab: &mut [u64; ETAB_LEN] = etab;
+        // number the boundary vertices and enter each new tet's three directed boundary edges
+        // in the table
         let mut nloc = 0u32;
+        let mut next_new = first_new as u32;
         let stamp = (in_cav as u64) << 32;
         let mut small = true;
         for (k, b) in bnd.iter_mut().enumerate() {
@@ -514,10 +542,10 @@ impl Kernel<'_> {
             for &kk in &FACE_VERTS[f] {
                 let x = b.w[kk];
                 let (st, loc) = if x == GHOST {
-                    let [gs, gl] = &mut self.ghost_loc;
+                    let [gs, gl] = &mut *ghost_loc;
                     (gs, gl)
                 } else {
-                    let q = &mut self.pts[x as usize];
+                    let q = &mut pts[x as usize];
                     (&mut q.stamp, &mut q.loc)
                 };
                 if *st != in_cav || *loc == UNNUMBERED {
@@ -529,22 +557,23 @@ impl Kernel<'_> {
             }
             let mut adj = [NONE; 4];
             adj[f] = b.q;
-            let slot = if k < cavity.len() { Some(cavity[k]) } else { self.free.pop() };
-            let nt = match slot {
-                Some(t) => {
-                    self.tv[t as usize] = b.w;
-                    self.tadj[t as usize] = adj;
-                    self.marks[t as usize] = 0;
-                    t
-                }
-                None => self.push_row(b.w, adj)?,
+            let nt = if let Some(&t) = cavity.get(k) {
+                t
+            } else if let Some(t) = free.pop() {
+                t
+            } else {
+                next_new += 1;
+                next_new - 1
             };
-            self.tadj[ptet(b.q) as usize][pface(b.q)] = pack(nt, f);
-            slots.push(nt);
+            tv[nt as usize] = b.w;
+            tadj[nt as usize] = adj;
+            marks[nt as usize] = 0;
+            b.t = nt;
+            tadj[ptet(b.q) as usize][pface(b.q)] = pack(nt, f);
             small &= nloc <= MAX_LOCAL;
             if small {
                 for &(j, a, c) in &SIDES[f] {
-                    let e = &mut self.etab[etab_index(b.loc[a], b.loc[c])];
+                    let e = &mut etab[etab_index(b.loc[a], b.loc[c])];
                     if *e >> 32 == in_cav as u64 {
                         return Err(TetError::Internal("cavity boundary is not a closed surface"));
                     }
@@ -553,16 +582,15 @@ impl Kernel<'_> {
             }
         }
         for &t in cavity.iter().skip(bnd.len()) {
-            self.marks[t as usize] = DEAD;
-            self.free.push(t);
+            marks[t as usize] = DEAD;
+            free.push(t);
         }
         if small {
             // each directed edge (a, b) meets its reverse (b, a): the neighbour across the face
-            let tadj: &mut [[u32; 4]] = &mut self.tadj;
-            for (b, &nt) in bnd.iter().zip(&slots) {
-                let row = &mut tadj[nt as usize];
+            for b in bnd.iter() {
+                let row = &mut tadj[b.t as usize];
                 for &(j, a, c) in &SIDES[b.f as usize] {
-                    let e = self.etab[etab_index(b.loc[c], b.loc[a])];
+                    let e = etab[etab_index(b.loc[c], b.loc[a])];
                     if e >> 32 != in_cav as u64 {
                         return Err(TetError::Internal("cavity boundary is not a closed surface"));
                     }
@@ -571,12 +599,15 @@ impl Kernel<'_> {
             }
         } else {
             ins.edge_map.clear(bnd.len() * 3 / 2 + 8);
-            for (b, &nt) in bnd.iter().zip(&slots) {
+            for b in bnd.iter() {
+                let nt = b.t;
                 for &(j, a, c) in &SIDES[b.f as usize] {
                     let (x, y) = (b.w[a], b.w[c]);
                     let key = if x < y { ((x as u64) << 32) | y as u64 } else { ((y as u64) << 32) | x as u64 };
                     if let Some(other) = ins.edge_map.take_or_insert(key, pack(nt, j)) {
-                        self.link(nt, j, ptet(other), pface(other));
+                        let (u, g) = (ptet(other), pface(other));
+                        tadj[nt as usize][j] = pack(u, g);
+                        tadj[u as usize][g] = pack(nt, j);
                     }
                 }
             }
@@ -584,11 +615,10 @@ impl Kernel<'_> {
                 return Err(TetError::Internal("cavity boundary is not a closed surface"));
             }
         }
-        if let Some(&last) = slots.last() {
-            ins.hint = last;
+        if let Some(b) = bnd.last() {
+            ins.hint = b.t;
         }
         self.bnd = bnd;
-        self.slots = slots;
         Ok(())
     }
 }
@@ -676,13 +706,12 @@ impl Geo<'_> {
 }
 
 /// [`crate::delaunay::build_into`] with `ins.track_vertices == false` (the caller rebuilds
-/// `vertex_tet`), on the packed rows; `tds` must be empty (no tets). The result is the same
+/// `vertex_tet`), on flat arrays; `tds` must be empty (no tets). The result is the same
 /// triangulation as `build_into`'s (not slot for slot).
 ///
 /// `rename` (empty: identity) maps the vertex ids of `tds.points` to the ids of the output:
-/// the unpacked `tet_v` and `vertex_tet` (one incident live tet per vertex, the highest slot,
-/// as [`Tetrahedralization::rebuild_vertex_tet`] picks it) use the renamed ids, in the same
-/// pass over the rows.
+/// the output `tet_v` and `vertex_tet` (one incident live tet per vertex, the highest slot,
+/// as [`Tetrahedralization::rebuild_vertex_tet`] picks it) use the renamed ids.
 pub(crate) fn build_bulk(
     tds: &mut Tetrahedralization,
     order: &[u32],
@@ -690,24 +719,23 @@ pub(crate) fn build_bulk(
     rename: &[u32],
 ) -> Result<(), TetError> {
     let first = crate::delaunay::initial_simplex(&tds.points, order)?;
-    let points = std::mem::take(&mut tds.points);
-    let bounds = StaticBounds::new(&points);
-    let pts: Vec<Pt> = points.iter().map(|&c| Pt { c, stamp: 0, loc: 0, d: [0.0; 4] }).collect();
-    drop(points);
-    // 6.5 tets per point are expected (Delaunay of random points); the capacity is only
-    // reserved address space, the pages are touched as the slots are used
+    // tds.points stays as it is (a copy back at the end cost more than the memory it saves)
+    let bounds = StaticBounds::new(&tds.points);
+    let pts: Vec<Pt> = tds.points.iter().map(|&c| Pt { c, stamp: 0, loc: 0, d: [0.0; 4] }).collect();
+    // 6.5 tets per point are expected (Delaunay of random points); the arrays are allocated
+    // zeroed, i.e. as untouched pages, which become resident as the slots are used
     let cap = 7 * order.len() + 16;
     let mut k = Kernel {
         pts,
         sos: &tds.sos_ids,
         bounds,
-        tv: Vec::with_capacity(cap),
-        tadj: Vec::with_capacity(cap),
-        marks: Vec::with_capacity(cap),
+        tv: vec![[0; 4]; cap],
+        tadj: vec![[0; 4]; cap],
+        marks: vec![0; cap],
+        used: 0,
         free: Vec::new(),
         cur: 0,
         bnd: Vec::new(),
-        slots: Vec::new(),
         ghost_loc: [0, 0],
         etab: Box::new([0; ETAB_LEN]),
     };
@@ -731,21 +759,19 @@ pub(crate) fn build_bulk(
         }
         Ok(())
     })();
-    let Kernel { mut tv, tadj, marks, free, pts, .. } = k;
+    let Kernel { mut tv, mut tadj, mut marks, free, pts, used, .. } = k;
+    tv.truncate(used);
+    tadj.truncate(used);
+    marks.truncate(used);
     // The slot arrays become the output arrays in place; one backward pass renames the
     // vertices, flags the free slots and picks each vertex's highest live slot.
     let n = tv.len();
     let mut flags = vec![0u8; n];
+    // by kernel ids first (they follow the insertion order, as the slots roughly do, so these
+    // accesses are local), renamed per vertex after
     let mut vertex_tet = vec![NONE; pts.len()];
     for t in (0..n).rev() {
         let v = &mut tv[t];
-        if !rename.is_empty() {
-            for x in v.iter_mut() {
-                if *x != GHOST {
-                    *x = rename[*x as usize];
-                }
-            }
-        }
         if marks[t] == DEAD {
             flags[t] = FLAG_DELETED;
         } else {
@@ -758,12 +784,29 @@ pub(crate) fn build_bulk(
                 }
             }
         }
+        if !rename.is_empty() {
+            for x in v.iter_mut() {
+                if *x != GHOST {
+                    *x = rename[*x as usize];
+                }
+            }
+        }
     }
     drop(marks);
+    if !rename.is_empty() {
+        let mut renamed = vec![NONE; pts.len()];
+        for (x, &t) in vertex_tet.iter().enumerate() {
+            // the highest slot (NONE lowest), should `rename` not be one to one
+            let e = &mut renamed[rename[x] as usize];
+            if t != NONE && (*e == NONE || *e < t) {
+                *e = t;
+            }
+        }
+        vertex_tet = renamed;
+    }
     tds.tet_v = tv;
     tds.tet_adj = tadj;
     tds.tet_flags = flags;
-    tds.points = pts.iter().map(|q| q.c).collect();
     drop(pts);
     tds.vertex_tet = vertex_tet;
     tds.mark = vec![0; n];
