@@ -676,7 +676,7 @@ impl Geo<'_> {
         s == Sign::Positive
     }
 
-    /// True when tet `row` conflicts with `p`: inside its perturbed circumsphere (finite tet),
+    /// True when tet `t` conflicts with `p`: inside its perturbed circumsphere (finite tet),
     /// or beyond / on the circle of its finite face (ghost tet), as in [`crate::delaunay`].
     #[inline(always)]
     fn in_conflict(&mut self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
