@@ -10,9 +10,6 @@
 //!   arrays (one cache line each), its cavity stamp a `u32` of a third; the vertex and
 //!   neighbour arrays become [`Tetrahedralization::tet_v`] and `tet_adj` as they are, so there
 //!   is no copy (and no second allocation) at the end;
-//! * each point carries its differences to the point being inserted and their lifted norm
-//!   (the first rows of Shewchuk's insphere expression), computed once per insertion on first
-//!   use and shared by the insphere tests of all the tets around it (see [`Pt`]);
 //! * the cavity search (breadth first over the cavity list, per-tet stamps) collects the
 //!   boundary faces as it goes;
 //! * the new tets take the cavity's slots first;
@@ -121,23 +118,17 @@ fn orient_s(bounds: &StaticBounds, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: 
     }
 }
 
-/// The sign of `insphere` (strata convention) when the static filter certifies it, from the
-/// [`lifted`] rows `la..ld` of `a..d` against `e`.
-#[allow(clippy::too_many_arguments)]
+/// The sign of `insphere` (strata convention) when the static filter certifies it.
 #[inline(always)]
 fn insphere_s(
     bounds: &StaticBounds,
-    la: &[f64; 4],
-    lb: &[f64; 4],
-    lc: &[f64; 4],
-    ld: &[f64; 4],
     a: &[f64; 3],
     b: &[f64; 3],
     c: &[f64; 3],
     d: &[f64; 3],
     e: &[f64; 3],
 ) -> Option<Sign> {
-    let det = insphere_det_lifted(la, lb, lc, ld);
+    let det = insphere_det(a, b, c, d, e);
     // Shewchuk's insphere is positive inside for his positive orientation (our negative).
     if det > bounds.isp {
         Some(Sign::Negative)
@@ -195,32 +186,17 @@ fn mul2(x: P2, y: P2) -> P2 {
     [x[0] * y[0], x[1] * y[1]]
 }
 
-/// The differences `a - e` and the lifted `(aex aex + aey aey) + aez aez` of the stage-A
-/// expression for one vertex `a` of the determinant: `[aex, aey, aez, alift]`.
-#[inline(always)]
-fn lifted(a: &[f64; 3], e: &[f64; 3]) -> [f64; 4] {
-    let (x, y, z) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
-    [x, y, z, (x * x + y * y) + z * z]
-}
-
-/// [`insphere_det_lifted`] from the coordinates.
-#[cfg(test)]
-fn insphere_det(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
-    insphere_det_lifted(&lifted(a, e), &lifted(b, e), &lifted(c, e), &lifted(d, e))
-}
-
 /// The same determinant as the scalar stage-A expression, bit for bit (every operation is
 /// the same IEEE operation on the same operands, in the same tree; `x - (-y)` is `x + y`
-/// exactly), evaluated on pairs so that the compiler emits two-wide SSE2 arithmetic, from
-/// the four vertices' [`lifted`] rows (computed once per vertex and insertion by the kernel,
-/// see [`Pt::d`]).
+/// exactly), evaluated on pairs so that the compiler emits two-wide SSE2 arithmetic.
 #[inline(always)]
-fn insphere_det_lifted(a: &[f64; 4], b: &[f64; 4], c: &[f64; 4], d: &[f64; 4]) -> f64 {
-    let pa = [a[0], a[1]]; // (aex, aey)
-    let pb = [b[0], b[1]];
-    let pc = [c[0], c[1]];
-    let pd = [d[0], d[1]];
-    let (aez, bez, cez, dez) = (a[2], b[2], c[2], d[2]);
+fn insphere_det(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
+    let exy = [e[0], e[1]];
+    let pa = sub2([a[0], a[1]], exy); // (aex, aey)
+    let pb = sub2([b[0], b[1]], exy);
+    let pc = sub2([c[0], c[1]], exy);
+    let pd = sub2([d[0], d[1]], exy);
+    let (aez, bez, cez, dez) = (a[2] - e[2], b[2] - e[2], c[2] - e[2], d[2] - e[2]);
     let x_ac = [pa[0], pc[0]];
     let x_bd = [pb[0], pd[0]];
     let y_ac = [pa[1], pc[1]];
@@ -242,29 +218,26 @@ fn insphere_det_lifted(a: &[f64; 4], b: &[f64; 4], c: &[f64; 4], d: &[f64; 4]) -
     // (bcd, dab) = (bez cd - cez bd + dez bc, dez ab + aez bd + bez da)
     let bcd_dab = add2(sub2(mul2([bez, dez], [cd, ab]), mul2([cez, -aez], [bd, bd])), mul2([dez, bez], bc_da));
     // (alift, clift), (blift, dlift)
-    let l_ac = [a[3], c[3]];
-    let l_bd = [b[3], d[3]];
+    let z_ac = [aez, cez];
+    let z_bd = [bez, dez];
+    let l_ac = add2(add2(mul2(x_ac, x_ac), mul2(y_ac, y_ac)), mul2(z_ac, z_ac));
+    let l_bd = add2(add2(mul2(x_bd, x_bd), mul2(y_bd, y_bd)), mul2(z_bd, z_bd));
     // (dlift abc - clift dab, blift cda - alift bcd)
     let h = sub2(mul2([l_bd[1], l_bd[0]], abc_cda), mul2([l_ac[1], l_ac[0]], [bcd_dab[1], bcd_dab[0]]));
     h[0] + h[1]
 }
 
-/// A point with the kernel's per-insertion scratch beside it, in the same (hot) cache line:
-/// the conflict tests of one insertion share the point's [`lifted`] row, and its local number
-/// on the cavity boundary is read right after. 64 bytes, aligned: one line per point.
+/// A point with the kernel's per-insertion scratch beside it: its local number on the current
+/// cavity boundary is read right after its coordinates were used by the conflict tests, so
+/// it is in the same (hot) cache line. 32 bytes, so a point never straddles two lines.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
+#[repr(C, align(32))]
 struct Pt {
     c: [f64; 3],
-    /// Stamp of the insertion that computed `d` (and numbered `loc`, unless [`UNNUMBERED`]).
+    /// Stamp of the insertion that numbered `loc`.
     stamp: u32,
     loc: u32,
-    /// `lifted(c, p)` for the point `p` being inserted.
-    d: [f64; 4],
 }
-
-/// [`Pt::loc`] of a point whose lifted row is current but which has no local number yet.
-const UNNUMBERED: u32 = u32::MAX;
 
 struct Kernel<'a> {
     pts: Vec<Pt>,
@@ -485,7 +458,7 @@ impl Kernel<'_> {
         {
             // local slices: the compiler keeps their bases in registers across the stores
             let p = self.pts[pi as usize].c;
-            let mut geo = Geo { pts: &mut self.pts, bounds: self.bounds, sos: self.sos, stamp: in_cav };
+            let geo = Geo { pts: &self.pts, bounds: self.bounds, sos: self.sos };
             let tv: &[[u32; 4]] = &self.tv;
             let tadj: &[[u32; 4]] = &self.tadj;
             let marks: &mut [u32] = &mut self.marks;
@@ -548,7 +521,7 @@ impl Kernel<'_> {
                     let q = &mut pts[x as usize];
                     (&mut q.stamp, &mut q.loc)
                 };
-                if *st != in_cav || *loc == UNNUMBERED {
+                if *st != in_cav {
                     *st = in_cav;
                     *loc = nloc;
                     nloc += 1;
@@ -630,29 +603,15 @@ fn etab_index(a: u32, b: u32) -> usize {
     (((a as usize) << LOCAL_BITS) | b as usize) & (ETAB_LEN - 1)
 }
 
-/// The data of the conflict tests of one insertion.
+/// The read-only data of the conflict tests.
+#[derive(Clone, Copy)]
 struct Geo<'a> {
-    pts: &'a mut [Pt],
+    pts: &'a [Pt],
     bounds: StaticBounds,
     sos: &'a [u32],
-    /// The insertion's stamp (see [`Pt::stamp`]).
-    stamp: u32,
 }
 
 impl Geo<'_> {
-    /// The [`lifted`] row of vertex `x` against `p`, computed on its first use in the
-    /// insertion.
-    #[inline(always)]
-    fn lifted(&mut self, x: u32, p: &[f64; 3]) -> [f64; 4] {
-        let q = &mut self.pts[x as usize];
-        if q.stamp != self.stamp {
-            q.stamp = self.stamp;
-            q.loc = UNNUMBERED;
-            q.d = lifted(&q.c, p);
-        }
-        q.d
-    }
-
     #[inline(always)]
     fn orient_replace(&self, v: &[u32; 4], i: usize, p: &[f64; 3]) -> Sign {
         let q = |k: usize| if k == i { p } else { &self.pts[v[k] as usize].c };
@@ -660,13 +619,9 @@ impl Geo<'_> {
     }
 
     #[inline(always)]
-    fn finite_conflict(&mut self, v: &[u32; 4], p: &[f64; 3], pi: u32) -> bool {
-        let la = self.lifted(v[0], p);
-        let lb = self.lifted(v[1], p);
-        let lc = self.lifted(v[2], p);
-        let ld = self.lifted(v[3], p);
+    fn finite_conflict(&self, v: &[u32; 4], p: &[f64; 3], pi: u32) -> bool {
         let q = |i: usize| &self.pts[v[i] as usize].c;
-        let s = match insphere_s(&self.bounds, &la, &lb, &lc, &ld, q(0), q(1), q(2), q(3), p) {
+        let s = match insphere_s(&self.bounds, q(0), q(1), q(2), q(3), p) {
             Some(s) => s,
             None => {
                 let id = |x: u32| if self.sos.is_empty() { x } else { self.sos[x as usize] };
@@ -679,7 +634,7 @@ impl Geo<'_> {
     /// True when tet `t` conflicts with `p`: inside its perturbed circumsphere (finite tet),
     /// or beyond / on the circle of its finite face (ghost tet), as in [`crate::delaunay`].
     #[inline(always)]
-    fn in_conflict(&mut self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
+    fn in_conflict(&self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
         let v = &tv[t];
         // the kernel keeps the ghost vertex in slot 3 (the initial ghosts have it there and a
         // new tet keeps the slots of its old one), the others are tested for totality
@@ -721,7 +676,7 @@ pub(crate) fn build_bulk(
     let first = crate::delaunay::initial_simplex(&tds.points, order)?;
     // tds.points stays as it is (a copy back at the end cost more than the memory it saves)
     let bounds = StaticBounds::new(&tds.points);
-    let pts: Vec<Pt> = tds.points.iter().map(|&c| Pt { c, stamp: 0, loc: 0, d: [0.0; 4] }).collect();
+    let pts: Vec<Pt> = tds.points.iter().map(|&c| Pt { c, stamp: 0, loc: 0 }).collect();
     // 6.5 tets per point are expected (Delaunay of random points); the arrays are allocated
     // zeroed, i.e. as untouched pages, which become resident as the slots are used
     let cap = 7 * order.len() + 16;
