@@ -472,12 +472,18 @@ impl Kernel<'_> {
                 let (v, adj) = (tv[t as usize], tadj[t as usize]);
                 // the four neighbour stamps are loaded up front: independent misses overlap
                 let mus = adj.map(|q| marks[ptet(q) as usize]);
-                for f in 0..4 {
+                // the faces to neighbours not in the cavity yet, as a bit set, visited in
+                // increasing order: whether a neighbour is in the cavity is an unpredictable
+                // branch per face, the loop over set bits mispredicts once (at its exit)
+                let mut todo = 0u32;
+                for (f, &mu) in mus.iter().enumerate() {
+                    todo |= ((mu != in_cav) as u32) << f;
+                }
+                while todo != 0 {
+                    let f = todo.trailing_zeros() as usize & 3;
+                    todo &= todo - 1;
                     let q = adj[f];
                     let mu = mus[f];
-                    if mu == in_cav {
-                        continue;
-                    }
                     let u = ptet(q) as usize;
                     if mu != rejected {
                         if geo.in_conflict(tv, tadj, u, &p, pi) {
