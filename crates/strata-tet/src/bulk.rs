@@ -1,4 +1,4 @@
-//! Bulk (unconstrained) Delaunay construction over a packed tet row.
+//! Bulk (unconstrained) Delaunay construction over flat tet arrays.
 //!
 //! The same algorithm as [`crate::delaunay`] (visibility walk, Bowyer–Watson cavity, exact and
 //! symbolically perturbed predicates), so the result is the same triangulation (the perturbed
@@ -6,9 +6,10 @@
 //! (C. Marot, J. Pellerin, J.-F. Remacle, "One machine, one minute, three billion
 //! tetrahedra", IJNME 117(9), 2019, doi:10.1002/nme.5987):
 //!
-//! * a tet's four vertices, four neighbour faces and its cavity stamp share one 36-byte row, so
-//!   a conflict test on a neighbour, the stamp check before it and the relinking after it touch
-//!   one or two cache lines instead of three arrays (the kernel is memory bound at 1M points);
+//! * a tet's four vertices and its four neighbour faces are 16-byte aligned rows of two
+//!   arrays (one cache line each), its cavity stamp a `u32` of a third; the vertex and
+//!   neighbour arrays become [`Tetrahedralization::tet_v`] and `tet_adj` as they are, so there
+//!   is no copy (and no second allocation) at the end;
 //! * the cavity search (breadth first over the cavity list, per-tet stamps) collects the
 //!   boundary faces as it goes;
 //! * the new tets take the cavity's slots first;
@@ -20,7 +21,7 @@
 //!   [`crate::filters`] and the exact predicates;
 //! * the walk does not re-test the face it just crossed.
 //!
-//! The rows are unpacked into the [`Tetrahedralization`] arrays at the end.
+//! The slot arrays become the [`Tetrahedralization`] arrays at the end, in place.
 
 use crate::delaunay::{Inserter, Location};
 use crate::filters::{insphere_filter, orient3d_f};
@@ -28,14 +29,6 @@ use crate::hilbert::SplitMix;
 use crate::tds::*;
 use crate::TetError;
 use strata_predicates::{insphere_sos, orient3d, Sign};
-
-#[derive(Clone, Copy, Debug)]
-struct Row {
-    v: [u32; 4],
-    adj: [u32; 4],
-    /// Cavity stamp; [`DEAD`] for a free slot.
-    mark: u32,
-}
 
 const DEAD: u32 = u32::MAX;
 
@@ -46,13 +39,16 @@ const LOCAL_BITS: u32 = 7;
 const ETAB_LEN: usize = 1 << (2 * LOCAL_BITS);
 
 /// One face of the cavity boundary: the new tet `w` (the old tet with slot `f` replaced by the
-/// new point), the outer neighbour face `q`, and the local numbers of `w`'s vertices.
+/// new point), the outer neighbour face `q`, the local numbers of `w`'s vertices, and the new
+/// tet's slot `t`.
 #[derive(Clone, Copy, Debug)]
 struct Bnd {
     w: [u32; 4],
     loc: [u32; 4],
     q: u32,
     f: u32,
+    /// The new tet's slot.
+    t: u32,
 }
 
 const EPS: f64 = f64::EPSILON * 0.5; // 2^-53, Shewchuk's epsilon
@@ -247,12 +243,17 @@ struct Kernel<'a> {
     pts: Vec<Pt>,
     sos: &'a [u32],
     bounds: StaticBounds,
-    rows: Vec<Row>,
+    /// Four vertices per tet slot (becomes [`Tetrahedralization::tet_v`]).
+    tv: Vec<[u32; 4]>,
+    /// Four packed neighbour faces per tet slot (becomes [`Tetrahedralization::tet_adj`]).
+    tadj: Vec<[u32; 4]>,
+    /// Cavity stamp per tet slot; [`DEAD`] for a free slot.
+    marks: Vec<u32>,
+    /// Slots `0..used` of the three arrays are in use; the rest are zero pages.
+    used: usize,
     free: Vec<u32>,
     cur: u32,
     bnd: Vec<Bnd>,
-    /// Slots of the new tets of the current insertion, parallel to `bnd`.
-    slots: Vec<u32>,
     /// Stamp and local number of the ghost vertex (see [`Pt`]).
     ghost_loc: [u32; 2],
     /// Directed boundary edges `(a, b)` at [`etab_index`]: `stamp << 32 | packed face`.
@@ -295,33 +296,53 @@ impl Kernel<'_> {
     #[inline]
     fn alloc(&mut self, v: [u32; 4]) -> Result<u32, TetError> {
         if let Some(t) = self.free.pop() {
-            self.rows[t as usize] = Row { v, adj: [NONE; 4], mark: 0 };
+            self.tv[t as usize] = v;
+            self.tadj[t as usize] = [NONE; 4];
+            self.marks[t as usize] = 0;
             return Ok(t);
         }
-        self.push_row(Row { v, adj: [NONE; 4], mark: 0 })
+        self.push_row(v, [NONE; 4])
     }
 
     #[inline]
-    fn push_row(&mut self, r: Row) -> Result<u32, TetError> {
-        let t = self.rows.len();
-        if t >= MAX_TETS - 1 {
+    fn push_row(&mut self, v: [u32; 4], adj: [u32; 4]) -> Result<u32, TetError> {
+        let t = self.used;
+        self.grow_to(t + 1)?;
+        self.tv[t] = v;
+        self.tadj[t] = adj;
+        self.marks[t] = 0;
+        Ok(t as u32)
+    }
+
+    /// Makes `0..used` (`used >= self.used`) the slots in use; the new ones are uninitialized
+    /// (the caller writes them).
+    #[inline]
+    fn grow_to(&mut self, used: usize) -> Result<(), TetError> {
+        if used > MAX_TETS - 1 {
             return Err(TetError::CapacityExceeded);
         }
-        self.rows.push(r);
-        Ok(t as u32)
+        if used > self.tv.len() {
+            // past the initial estimate (not for random points): grow geometrically
+            let len = used.max(self.tv.len() + self.tv.len() / 2).min(MAX_TETS);
+            self.tv.resize(len, [0; 4]);
+            self.tadj.resize(len, [0; 4]);
+            self.marks.resize(len, 0);
+        }
+        self.used = used;
+        Ok(())
     }
 
     #[inline]
     fn link(&mut self, t: u32, f: usize, u: u32, g: usize) {
-        self.rows[t as usize].adj[f] = pack(u, g);
-        self.rows[u as usize].adj[g] = pack(t, f);
+        self.tadj[t as usize][f] = pack(u, g);
+        self.tadj[u as usize][g] = pack(t, f);
     }
 
     fn new_mark(&mut self) -> u32 {
         if self.cur >= u32::MAX - 4 {
-            for r in self.rows.iter_mut() {
-                if r.mark != DEAD {
-                    r.mark = 0;
+            for m in self.marks[..self.used].iter_mut() {
+                if *m != DEAD {
+                    *m = 0;
                 }
             }
             self.pts.iter_mut().for_each(|x| x.stamp = 0);
@@ -341,7 +362,7 @@ impl Kernel<'_> {
 
     #[inline]
     fn is_ghost(&self, t: u32) -> bool {
-        self.rows[t as usize].v.contains(&GHOST)
+        self.tv[t as usize].contains(&GHOST)
     }
 
     fn init_first(&mut self, v: [u32; 4]) -> Result<u32, TetError> {
@@ -361,16 +382,16 @@ impl Kernel<'_> {
         // each ghost-ghost face (a hull edge + the ghost) is shared by exactly two ghosts
         for a in 0..4 {
             for fa in 0..3 {
-                if self.rows[ghosts[a] as usize].adj[fa] != NONE {
+                if self.tadj[ghosts[a] as usize][fa] != NONE {
                     continue;
                 }
-                let mut ka = FACE_VERTS[fa].map(|k| self.rows[ghosts[a] as usize].v[k]);
+                let mut ka = FACE_VERTS[fa].map(|k| self.tv[ghosts[a] as usize][k]);
                 ka.sort_unstable();
                 'found: for &gb in &ghosts[a + 1..] {
                     for fb in 0..3 {
-                        let mut kb = FACE_VERTS[fb].map(|k| self.rows[gb as usize].v[k]);
+                        let mut kb = FACE_VERTS[fb].map(|k| self.tv[gb as usize][k]);
                         kb.sort_unstable();
-                        if ka == kb && self.rows[gb as usize].adj[fb] == NONE {
+                        if ka == kb && self.tadj[gb as usize][fb] == NONE {
                             self.link(ghosts[a], fa, gb, fb);
                             break 'found;
                         }
@@ -385,19 +406,19 @@ impl Kernel<'_> {
     /// through which a tet was entered is not tested again (`p` lies strictly on its inner side).
     fn locate(&self, p: &[f64; 3], start: u32, rng: &mut SplitMix) -> Result<(Location, usize), TetError> {
         let mut t = start;
-        if self.rows[t as usize].mark == DEAD {
-            t = (0..self.rows.len() as u32)
-                .find(|&x| self.rows[x as usize].mark != DEAD)
+        if self.marks[t as usize] == DEAD {
+            t = (0..self.used as u32)
+                .find(|&x| self.marks[x as usize] != DEAD)
                 .ok_or(TetError::Internal("empty mesh"))?;
         }
-        if let Some(g) = self.rows[t as usize].v.iter().position(|&x| x == GHOST) {
-            t = ptet(self.rows[t as usize].adj[g]);
+        if let Some(g) = self.tv[t as usize].iter().position(|&x| x == GHOST) {
+            t = ptet(self.tadj[t as usize][g]);
         }
         let mut entered = 4;
-        let budget = 64 + 4 * self.rows.len();
+        let budget = 64 + 4 * self.used;
         'walk: for step in 0..budget {
             let off = (rng.next_u64() & 3) as usize;
-            let Row { v, adj, .. } = self.rows[t as usize];
+            let (v, adj) = (self.tv[t as usize], self.tadj[t as usize]);
             let mut zeros = 0;
             let mut positive_face = entered;
             for k in 0..4 {
@@ -436,46 +457,63 @@ impl Kernel<'_> {
         cavity.clear();
         {
             // local slices: the compiler keeps their bases in registers across the stores
+            let p = self.pts[pi as usize].c;
             let geo = Geo { pts: &self.pts, bounds: self.bounds, sos: self.sos };
-            let p = geo.pts[pi as usize].c;
-            let rows: &mut [Row] = &mut self.rows;
-            rows[t0 as usize].mark = in_cav;
+            let tv: &[[u32; 4]] = &self.tv;
+            let tadj: &[[u32; 4]] = &self.tadj;
+            let marks: &mut [u32] = &mut self.marks;
+            marks[t0 as usize] = in_cav;
             cavity.push(t0);
             // breadth-first search (the cavity list is the queue) of the conflict zone; a face to a non-conflicting tet is a
             // face of the cavity boundary (each is met exactly once, from its cavity side)
             let mut next = 0;
             while let Some(&t) = cavity.get(next) {
                 next += 1;
-                let Row { v, adj, .. } = rows[t as usize];
+                let (v, adj) = (tv[t as usize], tadj[t as usize]);
                 // the four neighbour stamps are loaded up front: independent misses overlap
-                let marks = adj.map(|q| rows[ptet(q) as usize].mark);
-                for f in 0..4 {
+                let mus = adj.map(|q| marks[ptet(q) as usize]);
+                // the faces to neighbours not in the cavity yet, as a bit set, visited in
+                // increasing order: whether a neighbour is in the cavity is an unpredictable
+                // branch per face, the loop over set bits mispredicts once (at its exit)
+                let mut todo = 0u32;
+                for (f, &mu) in mus.iter().enumerate() {
+                    todo |= ((mu != in_cav) as u32) << f;
+                }
+                while todo != 0 {
+                    let f = todo.trailing_zeros() as usize & 3;
+                    todo &= todo - 1;
                     let q = adj[f];
-                    let mu = marks[f];
-                    if mu == in_cav {
-                        continue;
-                    }
+                    let mu = mus[f];
                     let u = ptet(q) as usize;
                     if mu != rejected {
-                        if geo.in_conflict(rows, &rows[u], &p, pi) {
-                            rows[u].mark = in_cav;
+                        if geo.in_conflict(tv, tadj, u, &p, pi) {
+                            marks[u] = in_cav;
                             cavity.push(u as u32);
                             continue;
                         }
-                        rows[u].mark = rejected;
+                        marks[u] = rejected;
                     }
                     let mut w = v;
                     w[f] = pi;
-                    bnd.push(Bnd { w, loc: [0; 4], q, f: f as u32 });
+                    bnd.push(Bnd { w, loc: [0; 4], q, f: f as u32, t: NONE });
                 }
             }
         }
         ins.num_cavity_tets += cavity.len() as u64;
-        // the new tets, in the cavity's slots first; number the boundary vertices and enter
-        // each new tet's three directed boundary edges in the table
-        let mut slots = std::mem::take(&mut self.slots);
-        slots.clear();
+        // the new tets, in the cavity's slots first, then the free ones, then new slots (grown
+        // here, so that the loops below work on plain slices whose bases stay in registers)
+        let grow = bnd.len().saturating_sub(cavity.len() + self.free.len());
+        let first_new = self.used;
+        if grow > 0 {
+            self.grow_to(first_new + grow)?;
+        }
+        let Kernel { pts, tv, tadj, marks, free, ghost_loc, etab, .. } = self;
+        let (tv, tadj, marks, pts): (&mut [[u32; 4]], &mut [[u32; 4]], &mut [u32], &mut [Pt]) = (tv, tadj, marks, pts);
+        let etab: &mut [u64; ETAB_LEN] = etab;
+        // number the boundary vertices and enter each new tet's three directed boundary edges
+        // in the table
         let mut nloc = 0u32;
+        let mut next_new = first_new as u32;
         let stamp = (in_cav as u64) << 32;
         let mut small = true;
         for (k, b) in bnd.iter_mut().enumerate() {
@@ -483,10 +521,10 @@ impl Kernel<'_> {
             for &kk in &FACE_VERTS[f] {
                 let x = b.w[kk];
                 let (st, loc) = if x == GHOST {
-                    let [gs, gl] = &mut self.ghost_loc;
+                    let [gs, gl] = &mut *ghost_loc;
                     (gs, gl)
                 } else {
-                    let q = &mut self.pts[x as usize];
+                    let q = &mut pts[x as usize];
                     (&mut q.stamp, &mut q.loc)
                 };
                 if *st != in_cav {
@@ -498,23 +536,23 @@ impl Kernel<'_> {
             }
             let mut adj = [NONE; 4];
             adj[f] = b.q;
-            let row = Row { v: b.w, adj, mark: 0 };
-            let nt = if k < cavity.len() {
-                let t = cavity[k];
-                self.rows[t as usize] = row;
+            let nt = if let Some(&t) = cavity.get(k) {
                 t
-            } else if let Some(t) = self.free.pop() {
-                self.rows[t as usize] = row;
+            } else if let Some(t) = free.pop() {
                 t
             } else {
-                self.push_row(row)?
+                next_new += 1;
+                next_new - 1
             };
-            self.rows[ptet(b.q) as usize].adj[pface(b.q)] = pack(nt, f);
-            slots.push(nt);
+            tv[nt as usize] = b.w;
+            tadj[nt as usize] = adj;
+            marks[nt as usize] = 0;
+            b.t = nt;
+            tadj[ptet(b.q) as usize][pface(b.q)] = pack(nt, f);
             small &= nloc <= MAX_LOCAL;
             if small {
                 for &(j, a, c) in &SIDES[f] {
-                    let e = &mut self.etab[etab_index(b.loc[a], b.loc[c])];
+                    let e = &mut etab[etab_index(b.loc[a], b.loc[c])];
                     if *e >> 32 == in_cav as u64 {
                         return Err(TetError::Internal("cavity boundary is not a closed surface"));
                     }
@@ -523,30 +561,32 @@ impl Kernel<'_> {
             }
         }
         for &t in cavity.iter().skip(bnd.len()) {
-            self.rows[t as usize].mark = DEAD;
-            self.free.push(t);
+            marks[t as usize] = DEAD;
+            free.push(t);
         }
         if small {
             // each directed edge (a, b) meets its reverse (b, a): the neighbour across the face
-            let rows: &mut [Row] = &mut self.rows;
-            for (b, &nt) in bnd.iter().zip(&slots) {
-                let row = &mut rows[nt as usize];
+            for b in bnd.iter() {
+                let row = &mut tadj[b.t as usize];
                 for &(j, a, c) in &SIDES[b.f as usize] {
-                    let e = self.etab[etab_index(b.loc[c], b.loc[a])];
+                    let e = etab[etab_index(b.loc[c], b.loc[a])];
                     if e >> 32 != in_cav as u64 {
                         return Err(TetError::Internal("cavity boundary is not a closed surface"));
                     }
-                    row.adj[j] = e as u32;
+                    row[j] = e as u32;
                 }
             }
         } else {
             ins.edge_map.clear(bnd.len() * 3 / 2 + 8);
-            for (b, &nt) in bnd.iter().zip(&slots) {
+            for b in bnd.iter() {
+                let nt = b.t;
                 for &(j, a, c) in &SIDES[b.f as usize] {
                     let (x, y) = (b.w[a], b.w[c]);
                     let key = if x < y { ((x as u64) << 32) | y as u64 } else { ((y as u64) << 32) | x as u64 };
                     if let Some(other) = ins.edge_map.take_or_insert(key, pack(nt, j)) {
-                        self.link(nt, j, ptet(other), pface(other));
+                        let (u, g) = (ptet(other), pface(other));
+                        tadj[nt as usize][j] = pack(u, g);
+                        tadj[u as usize][g] = pack(nt, j);
                     }
                 }
             }
@@ -554,11 +594,10 @@ impl Kernel<'_> {
                 return Err(TetError::Internal("cavity boundary is not a closed surface"));
             }
         }
-        if let Some(&last) = slots.last() {
-            ins.hint = last;
+        if let Some(b) = bnd.last() {
+            ins.hint = b.t;
         }
         self.bnd = bnd;
-        self.slots = slots;
         Ok(())
     }
 }
@@ -598,40 +637,42 @@ impl Geo<'_> {
         s == Sign::Positive
     }
 
-    /// True when tet `row` conflicts with `p`: inside its perturbed circumsphere (finite tet),
+    /// True when tet `t` conflicts with `p`: inside its perturbed circumsphere (finite tet),
     /// or beyond / on the circle of its finite face (ghost tet), as in [`crate::delaunay`].
     #[inline(always)]
-    fn in_conflict(&self, rows: &[Row], row: &Row, p: &[f64; 3], pi: u32) -> bool {
-        let g = if row.v[3] == GHOST {
+    fn in_conflict(&self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
+        let v = &tv[t];
+        // the kernel keeps the ghost vertex in slot 3 (the initial ghosts have it there and a
+        // new tet keeps the slots of its old one), the others are tested for totality
+        let g = if v[3] == GHOST {
             3
-        } else if row.v[0] == GHOST {
+        } else if v[0].max(v[1]).max(v[2]) != GHOST {
+            return self.finite_conflict(v, p, pi);
+        } else if v[0] == GHOST {
             0
-        } else if row.v[1] == GHOST {
+        } else if v[1] == GHOST {
             1
-        } else if row.v[2] == GHOST {
-            2
         } else {
-            return self.finite_conflict(&row.v, p, pi);
+            2
         };
-        match self.orient_replace(&row.v, g, p) {
+        match self.orient_replace(v, g, p) {
             Sign::Positive => true,
             Sign::Negative => false,
             Sign::Zero => {
-                let u = ptet(row.adj[g]);
-                self.finite_conflict(&rows[u as usize].v, p, pi)
+                let u = ptet(tadj[t][g]);
+                self.finite_conflict(&tv[u as usize], p, pi)
             }
         }
     }
 }
 
 /// [`crate::delaunay::build_into`] with `ins.track_vertices == false` (the caller rebuilds
-/// `vertex_tet`), on the packed rows; `tds` must be empty (no tets). The result is the same
+/// `vertex_tet`), on flat arrays; `tds` must be empty (no tets). The result is the same
 /// triangulation as `build_into`'s (not slot for slot).
 ///
 /// `rename` (empty: identity) maps the vertex ids of `tds.points` to the ids of the output:
-/// the unpacked `tet_v` and `vertex_tet` (one incident live tet per vertex, the highest slot,
-/// as [`Tetrahedralization::rebuild_vertex_tet`] picks it) use the renamed ids, in the same
-/// pass over the rows.
+/// the output `tet_v` and `vertex_tet` (one incident live tet per vertex, the highest slot,
+/// as [`Tetrahedralization::rebuild_vertex_tet`] picks it) use the renamed ids.
 pub(crate) fn build_bulk(
     tds: &mut Tetrahedralization,
     order: &[u32],
@@ -639,19 +680,23 @@ pub(crate) fn build_bulk(
     rename: &[u32],
 ) -> Result<(), TetError> {
     let first = crate::delaunay::initial_simplex(&tds.points, order)?;
-    let points = std::mem::take(&mut tds.points);
-    let bounds = StaticBounds::new(&points);
-    let pts: Vec<Pt> = points.iter().map(|&c| Pt { c, stamp: 0, loc: 0 }).collect();
-    drop(points);
+    // tds.points stays as it is (a copy back at the end cost more than the memory it saves)
+    let bounds = StaticBounds::new(&tds.points);
+    let pts: Vec<Pt> = tds.points.iter().map(|&c| Pt { c, stamp: 0, loc: 0 }).collect();
+    // 6.5 tets per point are expected (Delaunay of random points); the arrays are allocated
+    // zeroed, i.e. as untouched pages, which become resident as the slots are used
+    let cap = 7 * order.len() + 16;
     let mut k = Kernel {
         pts,
         sos: &tds.sos_ids,
         bounds,
-        rows: Vec::with_capacity(7 * order.len() + 16),
+        tv: vec![[0; 4]; cap],
+        tadj: vec![[0; 4]; cap],
+        marks: vec![0; cap],
+        used: 0,
         free: Vec::new(),
         cur: 0,
         bnd: Vec::new(),
-        slots: Vec::new(),
         ghost_loc: [0, 0],
         etab: Box::new([0; ETAB_LEN]),
     };
@@ -675,42 +720,54 @@ pub(crate) fn build_bulk(
         }
         Ok(())
     })();
-    let Kernel { mut rows, free, pts, .. } = k;
-    // Unpack from the back, shrinking the rows as we go, so that the rows and the arrays are
-    // not both fully resident (the arrays start as untouched zero pages).
-    let n = rows.len();
-    tds.tet_v = vec![[0; 4]; n];
-    tds.tet_adj = vec![[0; 4]; n];
-    tds.tet_flags = vec![0; n];
-    const CHUNK: usize = 1 << 16;
+    let Kernel { mut tv, mut tadj, mut marks, free, pts, used, .. } = k;
+    tv.truncate(used);
+    tadj.truncate(used);
+    marks.truncate(used);
+    // The slot arrays become the output arrays in place; one backward pass renames the
+    // vertices, flags the free slots and picks each vertex's highest live slot.
+    let n = tv.len();
+    let mut flags = vec![0u8; n];
+    // by kernel ids first (they follow the insertion order, as the slots roughly do, so these
+    // accesses are local), renamed per vertex after
     let mut vertex_tet = vec![NONE; pts.len()];
-    let name = |x: u32| if rename.is_empty() { x } else { rename[x as usize] };
-    while !rows.is_empty() {
-        let start = rows.len().saturating_sub(CHUNK);
-        for (i, r) in rows[start..].iter().enumerate() {
-            let t = start + i;
-            let v = r.v.map(|x| if x == GHOST { GHOST } else { name(x) });
-            tds.tet_v[t] = v;
-            if r.mark == DEAD {
-                tds.tet_flags[t] = FLAG_DELETED;
-            } else {
-                for &x in &v {
-                    if x != GHOST {
-                        let e = &mut vertex_tet[x as usize];
-                        if *e == NONE || *e < t as u32 {
-                            *e = t as u32;
-                        }
+    for t in (0..n).rev() {
+        let v = &mut tv[t];
+        if marks[t] == DEAD {
+            flags[t] = FLAG_DELETED;
+        } else {
+            for &x in v.iter() {
+                if x != GHOST {
+                    let e = &mut vertex_tet[x as usize];
+                    if *e == NONE {
+                        *e = t as u32;
                     }
                 }
             }
-            tds.tet_adj[t] = r.adj;
         }
-        rows.truncate(start);
-        rows.shrink_to(start);
+        if !rename.is_empty() {
+            for x in v.iter_mut() {
+                if *x != GHOST {
+                    *x = rename[*x as usize];
+                }
+            }
+        }
     }
-    drop(rows);
-    // after the rows are gone, so that the two point copies and the rows are never all resident
-    tds.points = pts.iter().map(|q| q.c).collect();
+    drop(marks);
+    if !rename.is_empty() {
+        let mut renamed = vec![NONE; pts.len()];
+        for (x, &t) in vertex_tet.iter().enumerate() {
+            // the highest slot (NONE lowest), should `rename` not be one to one
+            let e = &mut renamed[rename[x] as usize];
+            if t != NONE && (*e == NONE || *e < t) {
+                *e = t;
+            }
+        }
+        vertex_tet = renamed;
+    }
+    tds.tet_v = tv;
+    tds.tet_adj = tadj;
+    tds.tet_flags = flags;
     drop(pts);
     tds.vertex_tet = vertex_tet;
     tds.mark = vec![0; n];
