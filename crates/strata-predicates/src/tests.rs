@@ -3,6 +3,7 @@ use proptest::prelude::*;
 
 /// Numeric det of an n×n matrix by Gaussian elimination with partial pivoting (test oracle for
 /// well-conditioned inputs only).
+#[allow(clippy::needless_range_loop)] // row elimination reads clearer with both indices
 fn det(mut m: Vec<Vec<f64>>) -> f64 {
     let n = m.len();
     let mut d = 1.0;
