@@ -93,6 +93,7 @@ pub use tds::{TdsCheckError, Tetrahedralization, GHOST};
 
 use rustc_hash::FxHashMap;
 use std::time::Instant;
+use strata_mesh::volume_topology::{cell_face_vertices, face_key, is_reversed_cycle, visit_faces, CellFace, FaceKey};
 use strata_mesh::{SurfaceMesh, VertexId, VolumeMesh};
 use strata_predicates::{orient2d, Sign};
 
@@ -543,30 +544,6 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
             return Err(TetError::Internal("output tet not positive"));
         }
     }
-    // faces bucketed by their smallest vertex (a counting sort, linear), each bucket sorted
-    // by the two others: equal neighbours are the two sides of one face
-    let mut start = vec![0u32; np + 1];
-    for t in &mesh.tets {
-        for f in 0..4 {
-            let m = tds::FACE_VERTS[f].iter().map(|&k| t[k].0).min().unwrap_or(0);
-            start[m as usize + 1] += 1;
-        }
-    }
-    for i in 0..np {
-        start[i + 1] += start[i];
-    }
-    // (second, third vertex of the sorted face, 4 * tet + face)
-    let mut faces = vec![(0u32, 0u32, 0u32); start[np] as usize];
-    let mut fill = start.clone();
-    for (ti, t) in mesh.tets.iter().enumerate() {
-        for f in 0..4 {
-            let mut k = tds::FACE_VERTS[f].map(|k| t[k].0);
-            k.sort_unstable();
-            let slot = &mut fill[k[0] as usize];
-            faces[*slot as usize] = (k[1], k[2], (ti as u32) << 2 | f as u32);
-            *slot += 1;
-        }
-    }
     let mut used = vec![false; np];
     for t in &mesh.tets {
         for x in t {
@@ -576,47 +553,33 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
     if used.iter().skip(surface.points.len()).any(|u| !u) {
         return Err(TetError::Internal("an interior point is not used by any tet"));
     }
-    let mut singles = 0usize;
-    for a in 0..np {
-        let bucket = &mut faces[start[a] as usize..start[a + 1] as usize];
-        bucket.sort_unstable();
-        let mut i = 0;
-        while i < bucket.len() {
-            let mut j = i + 1;
-            while j < bucket.len() && bucket[j].0 == bucket[i].0 && bucket[j].1 == bucket[i].1 {
-                j += 1;
+    // the faces of the tets, matched by strata-mesh's face map (a counting sort by smallest
+    // vertex): faces used once come out sorted by their key
+    let mut singles: Vec<(FaceKey, CellFace)> = Vec::new();
+    let mut overused = false;
+    visit_faces(mesh, |uses| match uses.len() {
+        1 => {
+            if let Some((v, n)) = cell_face_vertices(mesh, uses[0]) {
+                singles.push((face_key(&v[..n]), uses[0]));
             }
-            match j - i {
-                1 => singles += 1,
-                2 => {}
-                _ => return Err(TetError::Internal("output faces are not conforming")),
-            }
-            i = j;
         }
+        2 => {}
+        _ => overused = true,
+    });
+    if overused {
+        return Err(TetError::Internal("output faces are not conforming"));
     }
-    // every surface triangle: a face of exactly one tet, on its normal side
+    // every surface triangle: a face of exactly one tet, on its normal side (the tet face's
+    // outward cycle reversed)
     for (i, t) in surface.tris.iter().enumerate() {
-        let v = [t[0].0, t[1].0, t[2].0];
-        let mut k = v;
-        k.sort_unstable();
         let bad = TetError::UnrecoverableFace { tri: i as u32 };
-        if k[2] as usize >= np {
-            return Err(bad);
-        }
-        let bucket = &faces[start[k[0] as usize] as usize..start[k[0] as usize + 1] as usize];
-        let lo = bucket.partition_point(|x| (x.0, x.1) < (k[1], k[2]));
-        let n = bucket[lo..].iter().take_while(|x| (x.0, x.1) == (k[1], k[2])).count();
-        if n != 1 {
-            return Err(bad);
-        }
-        let q = bucket[lo].2;
-        let tet = &mesh.tets[(q >> 2) as usize];
-        let fv = tds::FACE_VERTS[(q & 3) as usize].map(|k| tet[k].0);
-        if !regions::same_cyclic(fv, v) {
-            return Err(bad);
+        let Ok(k) = singles.binary_search_by(|x| x.0.cmp(&face_key(t))) else { return Err(bad) };
+        match cell_face_vertices(mesh, singles[k].1) {
+            Some((fv, 3)) if is_reversed_cycle(&fv[..3], t) => {}
+            _ => return Err(bad),
         }
     }
-    if singles != surface.tris.len() {
+    if singles.len() != surface.tris.len() {
         return Err(TetError::Internal("output faces are not conforming"));
     }
     // volume: the tets must fill exactly the region the surface encloses (divergence theorem;

@@ -209,3 +209,28 @@ fn size_growth_controls_the_point_count() {
     // sizes near the body follow the surface: the shortest interior-to-surface edge is not much
     // shorter than the surface edges
 }
+
+#[test]
+fn verify_output_catches_broken_fills() {
+    let body = shapes::box_surface([0.0; 3], [1.0; 3], 2);
+    let (s, v) = body_in_box(&body, 10.0, 1);
+    let out = fill_and_check("verify_cube", &s, v, &TetParams::default().with_refine(false));
+    assert!(strata_tet::verify_output(&out.mesh, &s).is_ok());
+    // an inverted tet
+    let mut m = out.mesh.clone();
+    m.tets[0].swap(0, 1);
+    assert!(matches!(strata_tet::verify_output(&m, &s), Err(TetError::Internal(_))));
+    // a missing tet: a surface triangle or an interior face loses its tet
+    let mut m = out.mesh.clone();
+    m.tets.pop();
+    assert!(strata_tet::verify_output(&m, &s).is_err());
+    // a duplicated tet: its faces are used three times
+    let mut m = out.mesh.clone();
+    let t = m.tets[3];
+    m.tets.push(t);
+    assert!(matches!(strata_tet::verify_output(&m, &s), Err(TetError::Internal(_))));
+    // a surface triangle turned around: present, but on the wrong side
+    let mut s2 = s.clone();
+    s2.tris[5].swap(1, 2);
+    assert!(matches!(strata_tet::verify_output(&out.mesh, &s2), Err(TetError::UnrecoverableFace { tri: 5 })));
+}
