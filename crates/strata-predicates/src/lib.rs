@@ -120,7 +120,7 @@ pub fn orient3d(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign 
     Sign::of(-robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
 }
 
-/// Relative error bound of the semi-static filter of [`orient3d_filtered`]: the determinant
+/// Relative error bound of the semi-static filter of [`orient3d_all_positive`]: the determinant
 /// of the differences to `d`, evaluated in double precision as Shewchuk's `orient3d` does, is
 /// within `(7 + 56ε)ε · permanent` of the exact one (Shewchuk 1997, §4.3, bound A), and the
 /// permanent is at most `6 · mx · my · mz` with `mx, my, mz` the largest absolute coordinate
@@ -132,52 +132,44 @@ const O3D_SEMI_STATIC: f64 = 48.0 * f64::EPSILON * 0.5;
 const O3D_FILTER_MIN: f64 = 1.632_880_184_967_483e-98;
 const O3D_FILTER_MAX: f64 = 5.599_361_855_444_509e101;
 
-/// [`orient3d`] with a semi-static floating-point filter in front (inlined): the determinant
-/// in double precision and an error bound from the coordinate magnitudes decide the sign
-/// when it is certain; otherwise the adaptive exact [`orient3d`] runs. Always returns the
-/// same sign as [`orient3d`] (the filter only decides when the sign is certain), including
-/// for non-finite input (which goes to the fallback).
-#[inline]
+/// Relative error bound of stage A of Shewchuk's `orient3d` (J. R. Shewchuk, "Adaptive
+/// Precision Floating-Point Arithmetic and Fast Robust Geometric Predicates", DCG 18, 1997).
+const O3D_BOUND_A: f64 = (7.0 + 56.0 * (f64::EPSILON * 0.5)) * (f64::EPSILON * 0.5);
+
+/// [`orient3d`] with its floating-point stage inlined: the determinant in double precision
+/// decides the sign when it clears Shewchuk's bound A times the permanent; otherwise the
+/// adaptive exact [`orient3d`] runs. Always the same sign as [`orient3d`] (non-finite input
+/// fails both tests and goes to the fallback). For hot loops that call it millions of times.
+#[inline(always)]
 pub fn orient3d_filtered(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
-    let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
-    let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
-    let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
-    // Shewchuk's expression (positive when d is below a, b, c)
-    let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
-    // plain comparisons (not f64::max/min, which handle NaN at extra cost): a NaN input makes
-    // `det` NaN, which fails both sign tests below and goes to the fallback anyway
-    #[inline(always)]
-    fn mx(a: f64, b: f64) -> f64 {
-        if a > b {
-            a
-        } else {
-            b
-        }
+    let adx = a[0] - d[0];
+    let bdx = b[0] - d[0];
+    let cdx = c[0] - d[0];
+    let ady = a[1] - d[1];
+    let bdy = b[1] - d[1];
+    let cdy = c[1] - d[1];
+    let adz = a[2] - d[2];
+    let bdz = b[2] - d[2];
+    let cdz = c[2] - d[2];
+    let bdxcdy = bdx * cdy;
+    let cdxbdy = cdx * bdy;
+    let cdxady = cdx * ady;
+    let adxcdy = adx * cdy;
+    let adxbdy = adx * bdy;
+    let bdxady = bdx * ady;
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let perm = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    let bound = O3D_BOUND_A * perm;
+    // Shewchuk's sign is positive when d is below the plane: negate for ours.
+    if det > bound {
+        Sign::Negative
+    } else if -det > bound {
+        Sign::Positive
+    } else {
+        orient3d(a, b, c, d)
     }
-    #[inline(always)]
-    fn mn(a: f64, b: f64) -> f64 {
-        if a < b {
-            a
-        } else {
-            b
-        }
-    }
-    let ex = mx(mx(adx.abs(), bdx.abs()), cdx.abs());
-    let ey = mx(mx(ady.abs(), bdy.abs()), cdy.abs());
-    let ez = mx(mx(adz.abs(), bdz.abs()), cdz.abs());
-    let lo = mn(mn(ex, ey), ez);
-    let hi = mx(mx(ex, ey), ez);
-    // `lo`/`hi` are NaN-free only when the differences are; NaN fails these tests too
-    if lo >= O3D_FILTER_MIN && hi <= O3D_FILTER_MAX {
-        let eps = O3D_SEMI_STATIC * (ex * ey * ez);
-        if det > eps {
-            return Sign::Negative;
-        }
-        if det < -eps {
-            return Sign::Positive;
-        }
-    }
-    orient3d(a, b, c, d)
 }
 
 /// Whether [`orient3d`]`(p[t[0]], p[t[1]], p[t[2]], p[t[3]])` is `Positive` for every `t` in

@@ -24,10 +24,11 @@
 //! The slot arrays become the [`Tetrahedralization`] arrays at the end, in place.
 
 use crate::delaunay::{Inserter, Location};
-use crate::filters::{insphere_filter, orient3d_f};
+use crate::filters::insphere_filter;
 use crate::hilbert::SplitMix;
 use crate::tds::*;
 use crate::TetError;
+use strata_predicates::orient3d_filtered;
 use strata_predicates::{insphere_sos, orient3d, Sign};
 
 const DEAD: u32 = u32::MAX;
@@ -82,7 +83,7 @@ impl StaticBounds {
             return off;
         }
         let (dx, dy, dz) = (d[0], d[1], d[2]);
-        // orient3d permanent (filters::orient3d_f), every |difference| replaced by its extent
+        // orient3d permanent (strata_predicates::orient3d_filtered), every |difference| replaced by its extent
         let xy = dx * dy;
         let o_perm = (xy + xy) * dz + (xy + xy) * dz + (xy + xy) * dz;
         // insphere permanent (filters::insphere_filter), likewise
@@ -95,7 +96,7 @@ impl StaticBounds {
     }
 }
 
-/// `orient3d` (strata convention) with the static filter in front of [`orient3d_f`].
+/// `orient3d` (strata convention) with the static filter in front of [`orient3d_filtered`].
 #[inline(always)]
 fn orient_s(bounds: &StaticBounds, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
     let adx = a[0] - d[0];
@@ -114,7 +115,7 @@ fn orient_s(bounds: &StaticBounds, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: 
     } else if -det > bounds.o3d {
         Sign::Positive
     } else {
-        orient3d_f(a, b, c, d)
+        orient3d_filtered(a, b, c, d)
     }
 }
 

@@ -7,44 +7,10 @@
 //! calls them tens of millions of times and the call into the general adaptive routine was a
 //! measured hot spot (bench: `strata-tet-bench`).
 
-use strata_predicates::{insphere_sos, orient3d, Sign};
+use strata_predicates::{insphere_sos, Sign};
 
 const EPS: f64 = f64::EPSILON * 0.5; // 2^-53, Shewchuk's epsilon
-const O3D_BOUND_A: f64 = (7.0 + 56.0 * EPS) * EPS;
 const ISP_BOUND_A: f64 = (16.0 + 224.0 * EPS) * EPS;
-
-/// `orient3d` (strata convention: positive volume) with an inlined filter.
-#[inline(always)]
-pub fn orient3d_f(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
-    let adx = a[0] - d[0];
-    let bdx = b[0] - d[0];
-    let cdx = c[0] - d[0];
-    let ady = a[1] - d[1];
-    let bdy = b[1] - d[1];
-    let cdy = c[1] - d[1];
-    let adz = a[2] - d[2];
-    let bdz = b[2] - d[2];
-    let cdz = c[2] - d[2];
-    let bdxcdy = bdx * cdy;
-    let cdxbdy = cdx * bdy;
-    let cdxady = cdx * ady;
-    let adxcdy = adx * cdy;
-    let adxbdy = adx * bdy;
-    let bdxady = bdx * ady;
-    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
-    let perm = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
-        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
-        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
-    let bound = O3D_BOUND_A * perm;
-    // Shewchuk's sign is positive when d is below the plane: negate for ours.
-    if det > bound {
-        Sign::Negative
-    } else if -det > bound {
-        Sign::Positive
-    } else {
-        orient3d(a, b, c, d)
-    }
-}
 
 /// The floating-point stage of `insphere`: `Some(sign)` when it is certain, `None` otherwise.
 #[inline(always)]
@@ -168,7 +134,6 @@ mod tests {
                     *c = if k % 2 == 0 { r.unit() } else { (r.below(3)) as f64 };
                 }
             }
-            assert_eq!(orient3d_f(&p[0], &p[1], &p[2], &p[3]), orient3d(&p[0], &p[1], &p[2], &p[3]));
             let ex = insphere(&p[0], &p[1], &p[2], &p[3], &p[4]);
             let f = insphere_sos_f(&p[0], &p[1], &p[2], &p[3], &p[4], 0, 1, 2, 3, 4);
             if ex != Sign::Zero {

@@ -8,10 +8,10 @@
 //! Topology (matching, linking) never reads coordinates; validity of a candidate is decided by
 //! exact `orient3d` before anything is changed.
 
-use crate::filters::orient3d_f;
 use crate::tds::*;
 use crate::TetError;
 use rustc_hash::FxHashMap;
+use strata_predicates::orient3d_filtered;
 use strata_predicates::Sign;
 
 /// Sorted-face key.
@@ -53,7 +53,7 @@ impl Tetrahedralization {
     #[inline]
     pub(crate) fn orient_ids(&self, v: &[u32; 4]) -> Sign {
         let p = |i: usize| &self.points[v[i] as usize];
-        orient3d_f(p(0), p(1), p(2), p(3))
+        orient3d_filtered(p(0), p(1), p(2), p(3))
     }
 
     /// Quality of a tet given by ids.

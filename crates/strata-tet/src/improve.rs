@@ -8,11 +8,11 @@
 //! Constrained faces are never flipped and exterior tets never touched.
 
 use crate::delaunay::{Inserter, Location};
-use crate::filters::orient3d_f;
 use crate::recover::Constraints;
 use crate::tds::*;
 use crate::TetError;
 use strata_mesh::VertexId;
+use strata_predicates::orient3d_filtered;
 use strata_predicates::Sign;
 
 /// Cosines of the six dihedral angles of the tet `p` (edge order of [`EDGES`]).
@@ -584,7 +584,7 @@ fn smooth_vertex(tds: &mut Tetrahedralization, v: u32, star: &mut Vec<u32>) -> b
         star.iter().all(|&t| {
             let w = tds.tet_v[t as usize];
             let q = |i: usize| &tds.points[w[i] as usize];
-            orient3d_f(q(0), q(1), q(2), q(3)) == Sign::Positive
+            orient3d_filtered(q(0), q(1), q(2), q(3)) == Sign::Positive
         })
     };
     let q0 = worst(tds, star);

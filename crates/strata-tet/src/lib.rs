@@ -540,7 +540,7 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
         }
         let v = [t[0].0, t[1].0, t[2].0, t[3].0];
         let p = |i: usize| &mesh.points[v[i] as usize];
-        if filters::orient3d_f(p(0), p(1), p(2), p(3)) != Sign::Positive {
+        if strata_predicates::orient3d_filtered(p(0), p(1), p(2), p(3)) != Sign::Positive {
             return Err(TetError::Internal("output tet not positive"));
         }
     }

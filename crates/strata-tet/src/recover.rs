@@ -19,11 +19,11 @@
 //!    Steiner point is born in the interior and never lies on the boundary.
 //! 4. A face that cannot be recovered is reported by [`crate::TetError::UnrecoverableFace`].
 
-use crate::filters::orient3d_f;
 use crate::flips::{edge_key, face_key};
 use crate::tds::*;
 use crate::TetError;
 use rustc_hash::{FxHashMap, FxHashSet};
+use strata_predicates::orient3d_filtered;
 use strata_predicates::{orient2d, Sign};
 
 /// The constraint triangles and their lookup maps.
@@ -68,13 +68,13 @@ pub struct RecoveryStats {
 /// `orient3d` (exact): zero at once when the four points lie on one axis-aligned plane (the
 /// same coordinate, exactly), the common degenerate case here (farfield box faces, symmetry
 /// planes) that the floating-point filter cannot decide and that would otherwise take the
-/// full exact evaluation; otherwise [`orient3d_f`].
+/// full exact evaluation; otherwise [`orient3d_filtered`].
 #[inline]
 pub(crate) fn o3d(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
     if on_axis_plane(a, b, c, d) {
         return Sign::Zero;
     }
-    orient3d_f(a, b, c, d)
+    orient3d_filtered(a, b, c, d)
 }
 
 /// True when the four points have one coordinate exactly equal (exact test).
@@ -843,7 +843,7 @@ impl<'a> Recovery<'a> {
         // exact verification
         let q = best_q;
         for f in poly {
-            let s = orient3d_f(&pts[f[0] as usize], &pts[f[1] as usize], &pts[f[2] as usize], &q);
+            let s = orient3d_filtered(&pts[f[0] as usize], &pts[f[1] as usize], &pts[f[2] as usize], &q);
             if s != Sign::Positive {
                 return Ok(None);
             }
