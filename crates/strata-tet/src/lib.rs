@@ -417,7 +417,7 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
     }
     tm.improve = t.elapsed().as_secs_f64();
 
-    if params.verify && !adjacency_consistent(&tds) {
+    if params.verify && tds.check_adjacency().is_err() {
         return Err(TetError::Internal("tetrahedralization invariants broken"));
     }
 
@@ -484,43 +484,6 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         num_below_5deg: nbad,
         timings: tm,
     })
-}
-
-/// The structural part of [`Tetrahedralization::check`], one pass without sorting: every live
-/// tet has distinct vertices (at most one ghost), every neighbour link is live and points back,
-/// the two sides of a face have the same three vertices (the neighbour holds all three, and
-/// its opposite vertex is not one of ours), and constraint flags are mirrored. Orientation is
-/// left to [`verify_output`], which tests every output tet with the exact predicate.
-fn adjacency_consistent(tds: &Tetrahedralization) -> bool {
-    let nt = tds.tet_v.len();
-    for t in 0..nt as u32 {
-        if !tds.is_live(t) {
-            continue;
-        }
-        let v = tds.tet_v[t as usize];
-        let distinct = v[0] != v[1] && v[0] != v[2] && v[0] != v[3] && v[1] != v[2] && v[1] != v[3] && v[2] != v[3];
-        if !distinct {
-            return false;
-        }
-        for f in 0..4 {
-            let q = tds.tet_adj[t as usize][f];
-            if q == tds::NONE {
-                return false;
-            }
-            let (u, g) = ((q >> 2) as usize, (q & 3) as usize);
-            if u >= nt || !tds.is_live(u as u32) || tds.tet_adj[u][g] != (t << 2 | f as u32) {
-                return false;
-            }
-            let w = tds.tet_v[u];
-            if v.contains(&w[g]) || (0..4).any(|k| k != f && !w.contains(&v[k])) {
-                return false;
-            }
-            if tds.is_constrained(t, f) != tds.is_constrained(u as u32, g) {
-                return false;
-            }
-        }
-    }
-    true
 }
 
 /// Final consistency check of an output: every tet positive, every surface triangle a face of

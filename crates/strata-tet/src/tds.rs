@@ -299,6 +299,50 @@ impl Tetrahedralization {
         false
     }
 
+    /// The structural part of [`Self::check`] in one linear pass: distinct vertices, at most one
+    /// ghost, symmetric live neighbour links over matching faces, mirrored constraint flags.
+    /// Orientation, the empty-sphere test and the vertex → tet map are not looked at.
+    pub fn check_adjacency(&self) -> Result<(), TdsCheckError> {
+        for t in 0..self.tet_v.len() as u32 {
+            if self.is_live(t) {
+                self.check_links(t)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The structural checks of live tet `t`: distinct vertices with at most one ghost; every
+    /// neighbour link live and pointing back; both sides of each face on the same three vertices
+    /// (the neighbour holds our three, and its opposite vertex is not one of ours); constraint
+    /// flags mirrored. Returns the number of ghost vertices.
+    fn check_links(&self, t: u32) -> Result<usize, TdsCheckError> {
+        let nt = self.tet_v.len() as u32;
+        let v = self.tet_v[t as usize];
+        let ghosts = v.iter().filter(|&&x| x == GHOST).count();
+        let distinct = v[0] != v[1] && v[0] != v[2] && v[0] != v[3] && v[1] != v[2] && v[1] != v[3] && v[2] != v[3];
+        if ghosts > 1 || !distinct {
+            return Err(TdsCheckError::Malformed { tet: t });
+        }
+        for f in 0..4 {
+            let q = self.tet_adj[t as usize][f];
+            if q == NONE {
+                return Err(TdsCheckError::Adjacency { tet: t, face: f });
+            }
+            let (u, g) = (ptet(q), pface(q));
+            if u >= nt || !self.is_live(u) || self.tet_adj[u as usize][g] != pack(t, f) {
+                return Err(TdsCheckError::Adjacency { tet: t, face: f });
+            }
+            let w = self.tet_v[u as usize];
+            if v.contains(&w[g]) || (0..4).any(|k| k != f && !w.contains(&v[k])) {
+                return Err(TdsCheckError::Adjacency { tet: t, face: f });
+            }
+            if self.is_constrained(t, f) != self.is_constrained(u, g) {
+                return Err(TdsCheckError::ConstraintFlag { tet: t, face: f });
+            }
+        }
+        Ok(ghosts)
+    }
+
     /// Checks the invariants: adjacency symmetry (with matching vertex sets), mirrored
     /// constraint flags, ghost closure, positive orientation of every finite tet, valid
     /// `vertex_tet`, and optionally the (symbolically perturbed) empty-circumsphere property
@@ -311,11 +355,7 @@ impl Tetrahedralization {
                 continue;
             }
             let v = self.tet_v[t as usize];
-            let ghosts = v.iter().filter(|&&x| x == GHOST).count();
-            let distinct = v[0] != v[1] && v[0] != v[2] && v[0] != v[3] && v[1] != v[2] && v[1] != v[3] && v[2] != v[3];
-            if ghosts > 1 || !distinct {
-                return Err(TdsCheckError::Malformed { tet: t });
-            }
+            let ghosts = self.check_links(t)?;
             if ghosts == 0 {
                 let p = |i: usize| &self.points[v[i] as usize];
                 if orient3d(p(0), p(1), p(2), p(3)) != Sign::Positive {
@@ -323,24 +363,7 @@ impl Tetrahedralization {
                 }
             }
             for f in 0..4 {
-                let q = self.tet_adj[t as usize][f];
-                if q == NONE {
-                    return Err(TdsCheckError::Adjacency { tet: t, face: f });
-                }
-                let (u, g) = (ptet(q), pface(q));
-                if u >= nt || !self.is_live(u) || self.tet_adj[u as usize][g] != pack(t, f) {
-                    return Err(TdsCheckError::Adjacency { tet: t, face: f });
-                }
-                let mut a = self.face_vertices(t, f);
-                let mut b = self.face_vertices(u, g);
-                a.sort_unstable();
-                b.sort_unstable();
-                if a != b {
-                    return Err(TdsCheckError::Adjacency { tet: t, face: f });
-                }
-                if self.is_constrained(t, f) != self.is_constrained(u, g) {
-                    return Err(TdsCheckError::ConstraintFlag { tet: t, face: f });
-                }
+                let (u, g) = (ptet(self.tet_adj[t as usize][f]), pface(self.tet_adj[t as usize][f]));
                 if empty_sphere && ghosts == 0 && !self.is_ghost(u) {
                     let w = self.tet_v[u as usize][g];
                     let p = |i: usize| &self.points[v[i] as usize];
