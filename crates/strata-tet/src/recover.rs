@@ -378,12 +378,15 @@ impl<'a> Recovery<'a> {
     /// over the ring) that most reduces the number of tets meeting the missing disk `tris`
     /// (and its missing edges `segs`), until none is left (recovered) or no flip reduces it.
     fn recover_by_flips(&mut self, tris: &[[u32; 3]], segs: &[(u32, u32)]) -> Result<bool, TetError> {
+        // the tets meeting the disk, kept current through the flips: a flip changes only the
+        // tets it replaces (the search from the vertex stars at every step was 90% of the
+        // recovery's time)
+        let mut cav = self.touched_tets(tris, segs);
         for _iter in 0..256 {
             if self.budget == 0 {
                 return Err(TetError::BudgetExceeded { stage: "boundary recovery" });
             }
             self.budget -= 1;
-            let cav = self.touched_tets(tris, segs);
             if cav.is_empty() {
                 return Ok(true);
             }
@@ -430,11 +433,16 @@ impl<'a> Recovery<'a> {
                 }
             }
             match best {
-                Some((_, _, old, rows)) => {
-                    if self.tds.replace(&old, &rows, &self.cons.face_map)?.is_none() {
-                        return Ok(false);
+                Some((_, _, old, rows)) => match self.tds.replace(&old, &rows, &self.cons.face_map)? {
+                    None => return Ok(false),
+                    Some(ids) => {
+                        cav.retain(|t| !old.contains(t));
+                        let tds = &*self.tds;
+                        cav.extend(ids.into_iter().filter(|&t| {
+                            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs)
+                        }));
                     }
-                }
+                },
                 None => return Ok(false),
             }
         }
