@@ -57,6 +57,8 @@ pub struct Inserter {
     pub num_walk_steps: u64,
     /// Statistics: total cavity tets.
     pub num_cavity_tets: u64,
+    /// Statistics: total conflict tests of the cavity searches.
+    pub num_conflict_tests: u64,
 }
 
 /// A small open-addressing map `edge key -> packed face`, cleared in O(1) by a generation
@@ -132,6 +134,7 @@ impl Default for Inserter {
             track_vertices: true,
             num_walk_steps: 0,
             num_cavity_tets: 0,
+            num_conflict_tests: 0,
         }
     }
 }
@@ -394,6 +397,7 @@ impl Tetrahedralization {
                     self.mark[u as usize] = rejected;
                     continue;
                 }
+                ins.num_conflict_tests += 1;
                 if self.in_conflict(u, &p, pi) {
                     if !visit(self, u) {
                         return false;

@@ -61,6 +61,12 @@ const EXCLUSION: f64 = 0.7;
 /// `p` alone missed points just inserted nearby on fanning edges).
 struct CavityScan<'a> {
     h: &'a [f64],
+    /// The site of the field attaining `h[x]` per vertex ([`NONE`]: unknown).
+    owner: &'a [u32],
+    field: &'a SizeField,
+    /// Per-vertex stamps: a vertex of several region tets is looked at once.
+    seen: &'a mut [u32],
+    stamp: u32,
     s: f64,
     p: [f64; 3],
     r2: f64,
@@ -69,8 +75,11 @@ struct CavityScan<'a> {
     dv2: f64,
     /// Distance to the nearest boundary face of the region.
     df: f64,
-    /// `min over the region vertices x of h[x] + s|p - x|` (an upper bound of the field at p).
+    /// `min over the region vertices x of h_o + s|p - o|`, `o` the site owning `x` (an upper
+    /// bound of the field at p, mostly its value: the site owning p owns a vertex near it).
     upper: f64,
+    /// The site attaining `upper`.
+    upper_site: u32,
     /// `max of h[x] - s|p - x|` (a lower bound).
     lower: f64,
 }
@@ -80,7 +89,8 @@ impl CavityScan<'_> {
     fn visit(&mut self, tds: &Tetrahedralization, t: u32) -> bool {
         let p = &self.p;
         for &x in &tds.tet_v[t as usize] {
-            if x != GHOST {
+            if x != GHOST && self.seen[x as usize] != self.stamp {
+                self.seen[x as usize] = self.stamp;
                 let d = sub(&tds.points[x as usize], p);
                 let d2 = dot(&d, &d);
                 if d2 < self.r2 {
@@ -91,8 +101,13 @@ impl CavityScan<'_> {
                 }
                 let d = d2.sqrt();
                 let hx = self.h[x as usize];
-                self.upper = self.upper.min(hx + self.s * d);
                 self.lower = self.lower.max(hx - self.s * d);
+                let o = self.owner[x as usize];
+                let u = if o != NONE { self.field.site_value(o, p) } else { hx + self.s * d };
+                if u < self.upper {
+                    self.upper = u;
+                    self.upper_site = o;
+                }
             }
         }
         if tds.tet_flags[t as usize] & FLAG_FACES != 0 {
@@ -124,6 +139,94 @@ pub fn point_triangle_dist(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: &[f64; 3
     norm(&sub(p, &q))
 }
 
+/// The interior points (refinement points and interior recovery Steiner points) bucketed by
+/// their size: point `x` of size `h_x` in `[2^L, 2^(L+1))` goes to the cell of side `2^(L+1)`
+/// of level `L` that holds it. A candidate at distance `r` from `x` then finds `x` among the
+/// cells of its level that meet the ball of radius `r` (a few cells as long as `r` is below
+/// the cell side). A cheap prefilter of the exclusion test: a candidate too close to one of
+/// these points is dropped without a walk or a cavity search (most candidates are: they sit on
+/// the edges fanning out of the same vertex). Surface points are not in it (a point across a
+/// thin wall must not exclude a candidate; the cavity scan tests the surface vertices it sees).
+struct PointGrid {
+    /// `(level, cell) -> first point`, the points of a cell chained through `next`.
+    cells: rustc_hash::FxHashMap<(i32, [i64; 3]), u32>,
+    next: Vec<u32>,
+    /// Range of the levels present.
+    levels: (i32, i32),
+}
+
+/// Level of size `h` in [`PointGrid`] (`h` positive and finite).
+#[inline]
+fn grid_level(h: f64) -> i32 {
+    (h.log2().floor() as i32).clamp(-1000, 1000)
+}
+
+#[inline]
+fn grid_cell(p: &[f64; 3], side: f64) -> [i64; 3] {
+    // saturating casts: far out of range cells merge, which only slows a query down
+    [(p[0] / side).floor() as i64, (p[1] / side).floor() as i64, (p[2] / side).floor() as i64]
+}
+
+#[inline]
+fn level_side(l: i32) -> f64 {
+    2f64.powi(l + 1)
+}
+
+impl PointGrid {
+    fn new() -> Self {
+        PointGrid { cells: Default::default(), next: Vec::new(), levels: (i32::MAX, i32::MIN) }
+    }
+
+    /// Adds point `id` (ids must come in increasing order, gaps allowed) at `p` with size `h`.
+    fn insert(&mut self, id: u32, p: &[f64; 3], h: f64) {
+        if !(h > 0.0 && h.is_finite()) {
+            return;
+        }
+        if self.next.len() <= id as usize {
+            self.next.resize(id as usize + 1, NONE);
+        }
+        let l = grid_level(h);
+        self.levels = (self.levels.0.min(l), self.levels.1.max(l));
+        let head = self.cells.entry((l, grid_cell(p, level_side(l)))).or_insert(NONE);
+        self.next[id as usize] = *head;
+        *head = id;
+    }
+
+    /// True when a point of size in `[hlo, hhi]` lies strictly closer than `r` to `p`.
+    fn any_within(&self, pts: &[[f64; 3]], p: &[f64; 3], r: f64, hlo: f64, hhi: f64) -> bool {
+        if r.is_nan() || r <= 0.0 || self.levels.0 > self.levels.1 {
+            return false;
+        }
+        let l0 = if hlo > 0.0 { grid_level(hlo).max(self.levels.0) } else { self.levels.0 };
+        let l1 = if hhi.is_finite() { grid_level(hhi).min(self.levels.1) } else { self.levels.1 };
+        let r2 = r * r;
+        for l in l0..=l1 {
+            let side = level_side(l);
+            let lo = grid_cell(&[p[0] - r, p[1] - r, p[2] - r], side);
+            let hi = grid_cell(&[p[0] + r, p[1] + r, p[2] + r], side);
+            if (0..3).any(|k| hi[k].saturating_sub(lo[k]) > 3) {
+                continue; // a point this much smaller than its neighbours: the cavity scan decides
+            }
+            for i in lo[0]..=hi[0] {
+                for j in lo[1]..=hi[1] {
+                    for k in lo[2]..=hi[2] {
+                        let Some(&head) = self.cells.get(&(l, [i, j, k])) else { continue };
+                        let mut x = head;
+                        while x != NONE {
+                            let d = sub(&pts[x as usize], p);
+                            if dot(&d, &d) < r2 {
+                                return true;
+                            }
+                            x = self.next[x as usize];
+                        }
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
 /// Most pieces a long edge is cut into per round: a very long edge is split again in later
 /// rounds (evenly spaced points far beyond the local size mostly fell within the exclusion
 /// distance of the points inserted on the edges fanning out of the same vertex: ONERA M6 had
@@ -150,6 +253,8 @@ pub struct SizeField {
     /// holding `pts[first..end]`.
     nodes: Vec<([f64; 3], [f64; 3], f64, u32, u32, [u32; 2])>,
     slope: f64,
+    /// Site id of each input point ([`NONE`] for an ignored one).
+    site_of: Vec<u32>,
 }
 
 impl SizeField {
@@ -158,9 +263,18 @@ impl SizeField {
     pub fn new(pts: &[[f64; 3]], h: &[f64], slope: f64) -> Self {
         let mut idx: Vec<u32> =
             (0..pts.len() as u32).filter(|&i| h[i as usize] > 0.0 && h[i as usize].is_finite()).collect();
-        let mut f = SizeField { pts: Vec::new(), h: Vec::new(), nodes: Vec::new(), slope: slope.max(0.0) };
+        let mut f = SizeField {
+            pts: Vec::new(),
+            h: Vec::new(),
+            nodes: Vec::new(),
+            slope: slope.max(0.0),
+            site_of: vec![NONE; pts.len()],
+        };
         if !idx.is_empty() {
             f.build(&mut idx, pts, h, 0);
+        }
+        for (k, &i) in idx.iter().enumerate() {
+            f.site_of[i as usize] = k as u32;
         }
         // store the sites in tree order so that leaves are contiguous
         f.pts = idx.iter().map(|&i| pts[i as usize]).collect();
@@ -210,9 +324,27 @@ impl SizeField {
     /// `min(upper, h(x))`: `upper` is any known upper bound of `h(x)` (it speeds up the
     /// search; pass infinity when there is none).
     pub fn eval(&self, x: &[f64; 3], upper: f64) -> f64 {
+        self.eval_site(x, upper).0
+    }
+
+    /// The number of sites (their ids for [`Self::site_value`] are `0..num_sites()`).
+    pub fn num_sites(&self) -> usize {
+        self.pts.len()
+    }
+
+    /// `h_v + s|x - v|` for site `v` (an upper bound of `h(x)`).
+    #[inline]
+    pub fn site_value(&self, v: u32, x: &[f64; 3]) -> f64 {
+        self.h[v as usize] + self.slope * norm(&sub(&self.pts[v as usize], x))
+    }
+
+    /// `(min(upper, h(x)), site)`: the site attaining `h(x)` when it is below `upper`,
+    /// [`NONE`] otherwise.
+    pub fn eval_site(&self, x: &[f64; 3], upper: f64) -> (f64, u32) {
         let mut best = upper;
+        let mut site = NONE;
         if self.nodes.is_empty() {
-            return best;
+            return (best, site);
         }
         let mut stack: [u32; 96] = [0; 96];
         let mut sp = 1usize;
@@ -228,6 +360,7 @@ impl SizeField {
                     let v = self.h[i] + self.slope * norm(&sub(&self.pts[i], x));
                     if v < best {
                         best = v;
+                        site = i as u32;
                     }
                 }
                 continue;
@@ -247,23 +380,27 @@ impl SizeField {
                 sp += 1;
             }
         }
-        best
+        (best, site)
     }
 }
 
 /// The graded size field of the surface `(points, tris)` and its value `h_v` at every surface
 /// point (the surface sizes of [`surface_sizes`] graded by [`TetParams::size_growth`]), and the
 /// largest surface size.
-fn size_field(points: &[[f64; 3]], tris: &[[u32; 3]], params: &TetParams) -> (SizeField, Vec<f64>, f64) {
+fn size_field(points: &[[f64; 3]], tris: &[[u32; 3]], params: &TetParams) -> (SizeField, Vec<f64>, Vec<u32>, f64) {
     let g = params.size_growth.max(1.0 + 1e-6);
     let n = points.len();
     let mut h = surface_sizes(points, tris, n, params.short_edge_ratio);
     let hmax = h.iter().cloned().fold(0.0, f64::max);
     let field = SizeField::new(points, &h, g - 1.0);
+    let mut owner = vec![NONE; n];
     for (i, x) in h.iter_mut().enumerate() {
-        *x = field.eval(&points[i], if *x > 0.0 { *x } else { hmax });
+        let (v, o) = field.eval_site(&points[i], if *x > 0.0 { *x } else { hmax });
+        // not beaten: a site of its own (h > 0) attains it
+        owner[i] = if o == NONE && *x > 0.0 { field.site_of[i] } else { o };
+        *x = v;
     }
-    (field, h, hmax)
+    (field, h, owner, hmax)
 }
 
 /// The nodal sizes `h_v` that [`refine`] uses at the surface points `points` of the closed
@@ -282,11 +419,33 @@ pub fn refine(
     ins: &mut Inserter,
 ) -> Result<(), TetError> {
     let g = params.size_growth.max(1.0 + 1e-6);
-    let (field, mut h, hmax) = size_field(&tds.points[..n_surf], &cons.tris, params);
+    let (field, mut h, mut owner, hmax) = size_field(&tds.points[..n_surf], &cons.tris, params);
     // the 8 box corners and recovery Steiner points: the field's value (large)
     for i in n_surf..tds.points.len() {
-        h.push(field.eval(&tds.points[i], hmax));
+        let (v, o) = field.eval_site(&tds.points[i], hmax);
+        h.push(v);
+        owner.push(o);
     }
+    let mut vseen = vec![0u32; tds.points.len()];
+    let mut stamp = 0u32;
+    // interior points present now (recovery Steiner points in the domain)
+    let mut grid = PointGrid::new();
+    {
+        let mut inside = vec![false; tds.points.len()];
+        for t in tds.finite_tets() {
+            if tds.tet_flags[t as usize] & FLAG_EXTERIOR == 0 {
+                for &x in &tds.tet_v[t as usize] {
+                    inside[x as usize] = true;
+                }
+            }
+        }
+        for i in n_surf..tds.points.len() {
+            if inside[i] {
+                grid.insert(i as u32, &tds.points[i], h[i]);
+            }
+        }
+    }
+    let s = g - 1.0;
     let surf_edges: FxHashSet<(u32, u32)> =
         cons.tris.iter().flat_map(|t| (0..3).map(move |e| edge_key(t[e], t[(e + 1) % 3]))).collect();
     let budget_pts = params.max_interior_points;
@@ -363,6 +522,20 @@ pub fn refine(
                 break;
             }
             let (p, t_hint, ea, eb) = cand[ci as usize];
+            // prefilter: the ends of the candidate's edge bound the field at p
+            // (h[x] - s|p-x| <= h(p) <= h[x] + s|p-x|); a grid point closer than EXCLUSION
+            // times the lower bound excludes it for sure
+            {
+                let (pa, pb) = (&tds.points[ea as usize], &tds.points[eb as usize]);
+                let (da, db) = (norm(&sub(pa, &p)), norm(&sub(pb, &p)));
+                let (ha, hb) = (h[ea as usize], h[eb as usize]);
+                let lower = (ha - s * da).max(hb - s * db);
+                let upper = (ha + s * da).min(hb + s * db);
+                let r = EXCLUSION * lower;
+                if r > 0.0 && grid.any_within(&tds.points, &p, r, lower - s * r, upper + s * r) {
+                    continue;
+                }
+            }
             // the tet the candidate's edge came from, while it still has that edge, holds the
             // candidate on its edge (up to rounding, which the star-shaped repair of the
             // cavity absorbs): no walk. Otherwise walk from the last inserted point (the
@@ -392,7 +565,6 @@ pub fn refine(
             // region's vertices x bound it (the field is (g-1)-Lipschitz):
             // h[x] - (g-1)|p-x| <= hq <= h[x] + (g-1)|p-x|, so most rejections need no field
             // evaluation
-            let s = g - 1.0;
             let mut lower = 0.0f64;
             for &x in &tds.tet_v[t0 as usize] {
                 if x != GHOST {
@@ -405,8 +577,20 @@ pub fn refine(
             // one walk over the conflict region: the exclusion tests as it grows, then the
             // insertion of the same region (no second search)
             let r = EXCLUSION * lower;
+            if vseen.len() < tds.points.len() {
+                vseen.resize(tds.points.len(), 0);
+            }
+            stamp = stamp.wrapping_add(1);
+            if stamp == 0 {
+                vseen.iter_mut().for_each(|x| *x = 0);
+                stamp = 1;
+            }
             let mut scan = CavityScan {
                 h: &h,
+                owner: &owner,
+                field: &field,
+                seen: &mut vseen,
+                stamp,
                 s,
                 p,
                 r2: r * r,
@@ -414,28 +598,32 @@ pub fn refine(
                 dv2: f64::INFINITY,
                 df: f64::INFINITY,
                 upper: f64::INFINITY,
+                upper_site: NONE,
                 lower: 0.0,
             };
             let found = tds.find_cavity(id, t0, ins, true, &mut |tds, t| scan.visit(tds, t));
             let hq = if found {
                 let (dv, df, upper, lower) = (scan.dv2.sqrt(), scan.df, scan.upper, scan.lower);
                 if dv >= EXCLUSION * lower && df >= FACE_EXCLUSION * lower {
-                    let hq = field.eval(&p, upper);
-                    (dv >= EXCLUSION * hq && df >= FACE_EXCLUSION * hq).then_some(hq)
+                    let (hq, o) = field.eval_site(&p, upper);
+                    let o = if o == NONE { scan.upper_site } else { o };
+                    (dv >= EXCLUSION * hq && df >= FACE_EXCLUSION * hq).then_some((hq, o))
                 } else {
                     None
                 }
             } else {
                 None
             };
-            let Some(hq) = hq else {
+            let Some((hq, o)) = hq else {
                 tds.points.pop();
                 tds.vertex_tet.pop();
                 continue;
             };
             if tds.commit_cavity(id, t0, ins, true)? {
                 next_fresh.extend_from_slice(ins.new_tets());
+                grid.insert(id, &p, hq);
                 h.push(hq);
+                owner.push(o);
                 inserted += 1;
                 added += 1;
             } else {
@@ -450,4 +638,72 @@ pub fn refine(
         fresh = Some(next_fresh);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hilbert::SplitMix;
+
+    fn brute(pts: &[[f64; 3]], h: &[f64], s: f64, x: &[f64; 3]) -> f64 {
+        pts.iter()
+            .zip(h)
+            .filter(|(_, &hv)| hv > 0.0)
+            .map(|(p, &hv)| hv + s * norm(&sub(p, x)))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn eval_site_is_exact_and_names_the_site() {
+        let mut rng = SplitMix(7);
+        let pts: Vec<[f64; 3]> = (0..500).map(|_| [rng.unit(), rng.unit(), rng.unit()]).collect();
+        let h: Vec<f64> = (0..500).map(|i| if i % 17 == 0 { 0.0 } else { 0.01 + 0.1 * rng.unit() }).collect();
+        let f = SizeField::new(&pts, &h, 0.2);
+        for _ in 0..200 {
+            let x = [3.0 * rng.unit() - 1.0, 3.0 * rng.unit() - 1.0, 3.0 * rng.unit() - 1.0];
+            let want = brute(&pts, &h, 0.2, &x);
+            let (v, site) = f.eval_site(&x, f64::INFINITY);
+            assert_eq!(v, want);
+            assert_ne!(site, NONE);
+            assert_eq!(f.site_value(site, &x), v);
+            // an upper bound attained by a site: the same value, the site may stay unnamed
+            let (v2, s2) = f.eval_site(&x, f.site_value(site, &x));
+            assert_eq!(v2, want);
+            assert!(s2 == NONE || f.site_value(s2, &x) == want);
+            // ignored sites have no id
+            assert_eq!(f.site_of[0], NONE);
+            assert_ne!(f.site_of[1], NONE);
+        }
+    }
+
+    #[test]
+    fn point_grid_finds_every_close_point() {
+        let mut rng = SplitMix(11);
+        let s = 0.2;
+        let n = 2000;
+        let pts: Vec<[f64; 3]> = (0..n).map(|_| [rng.unit(), rng.unit(), rng.unit()]).collect();
+        // sizes spanning several levels, 0 for some (never inserted)
+        let h: Vec<f64> = (0..n).map(|i| if i % 50 == 0 { 0.0 } else { 0.002 * 2f64.powf(6.0 * rng.unit()) }).collect();
+        let mut g = PointGrid::new();
+        for i in 0..n {
+            g.insert(i as u32, &pts[i], h[i]);
+        }
+        for _ in 0..2000 {
+            let p = [rng.unit(), rng.unit(), rng.unit()];
+            let hp = 0.002 * 2f64.powf(6.0 * rng.unit());
+            let r = EXCLUSION * hp;
+            let (lo, hi) = (hp - s * r, hp + s * r);
+            let got = g.any_within(&pts, &p, r, lo, hi);
+            let close = (0..n).any(|i| h[i] >= lo && h[i] <= hi && norm(&sub(&pts[i], &p)) < r);
+            // every close point of a size in range is found; a hit is always a real close point
+            if close {
+                assert!(got);
+            }
+            if got {
+                assert!((0..n).any(|i| h[i] > 0.0 && norm(&sub(&pts[i], &p)) < r));
+            }
+        }
+        assert!(!g.any_within(&pts, &[0.5; 3], 0.0, 0.1, 0.2));
+        assert!(!PointGrid::new().any_within(&pts, &[0.5; 3], 1.0, 0.1, 0.2));
+    }
 }
