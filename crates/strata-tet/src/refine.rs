@@ -148,8 +148,12 @@ pub fn point_triangle_dist(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: &[f64; 3
 /// the edges fanning out of the same vertex). Surface points are not in it (a point across a
 /// thin wall must not exclude a candidate; the cavity scan tests the surface vertices it sees).
 struct PointGrid {
-    /// `(level, cell) -> first point`, the points of a cell chained through `next`.
-    cells: rustc_hash::FxHashMap<(i32, [i64; 3]), u32>,
+    /// Packed `(level, cell)` key ([`grid_key`]) -> last entry of the cell, the entries of a
+    /// cell chained through `next`.
+    cells: rustc_hash::FxHashMap<u64, u32>,
+    /// Entries in insertion order: coordinates (beside the chain, so that a query reads them
+    /// in the order the nearby points were inserted) and the previous entry of the same cell.
+    pts: Vec<[f64; 3]>,
     next: Vec<u32>,
     /// Range of the levels present.
     levels: (i32, i32),
@@ -167,6 +171,15 @@ fn grid_cell(p: &[f64; 3], side: f64) -> [i64; 3] {
     [(p[0] / side).floor() as i64, (p[1] / side).floor() as i64, (p[2] / side).floor() as i64]
 }
 
+/// The hash key of cell `c` of level `l`: the cell coordinates modulo 2^19 and the level
+/// modulo 2^7 (distinct cells that share a key share a chain, which only slows a query down:
+/// every entry is tested by its distance).
+#[inline]
+fn grid_key(l: i32, c: [i64; 3]) -> u64 {
+    const M: u64 = (1 << 19) - 1;
+    ((l as u64) & 0x7f) << 57 | (c[0] as u64 & M) << 38 | (c[1] as u64 & M) << 19 | (c[2] as u64 & M)
+}
+
 #[inline]
 fn level_side(l: i32) -> f64 {
     2f64.powi(l + 1)
@@ -174,26 +187,26 @@ fn level_side(l: i32) -> f64 {
 
 impl PointGrid {
     fn new() -> Self {
-        PointGrid { cells: Default::default(), next: Vec::new(), levels: (i32::MAX, i32::MIN) }
+        PointGrid { cells: Default::default(), pts: Vec::new(), next: Vec::new(), levels: (i32::MAX, i32::MIN) }
     }
 
-    /// Adds point `id` (ids must come in increasing order, gaps allowed) at `p` with size `h`.
-    fn insert(&mut self, id: u32, p: &[f64; 3], h: f64) {
+    /// Adds a point at `p` with size `h` (ignored unless `h` is positive and finite).
+    fn insert(&mut self, p: &[f64; 3], h: f64) {
         if !(h > 0.0 && h.is_finite()) {
             return;
         }
-        if self.next.len() <= id as usize {
-            self.next.resize(id as usize + 1, NONE);
-        }
         let l = grid_level(h);
         self.levels = (self.levels.0.min(l), self.levels.1.max(l));
-        let head = self.cells.entry((l, grid_cell(p, level_side(l)))).or_insert(NONE);
-        self.next[id as usize] = *head;
-        *head = id;
+        let e = self.pts.len() as u32;
+        let head = self.cells.entry(grid_key(l, grid_cell(p, level_side(l)))).or_insert(NONE);
+        self.next.push(*head);
+        self.pts.push(*p);
+        *head = e;
     }
 
-    /// True when a point of size in `[hlo, hhi]` lies strictly closer than `r` to `p`.
-    fn any_within(&self, pts: &[[f64; 3]], p: &[f64; 3], r: f64, hlo: f64, hhi: f64) -> bool {
+    /// True when a point of size in `[hlo, hhi]` lies strictly closer than `r` to `p` (also
+    /// true for some other points closer than `r`).
+    fn any_within(&self, p: &[f64; 3], r: f64, hlo: f64, hhi: f64) -> bool {
         if r.is_nan() || r <= 0.0 || self.levels.0 > self.levels.1 {
             return false;
         }
@@ -210,10 +223,10 @@ impl PointGrid {
             for i in lo[0]..=hi[0] {
                 for j in lo[1]..=hi[1] {
                     for k in lo[2]..=hi[2] {
-                        let Some(&head) = self.cells.get(&(l, [i, j, k])) else { continue };
+                        let Some(&head) = self.cells.get(&grid_key(l, [i, j, k])) else { continue };
                         let mut x = head;
                         while x != NONE {
-                            let d = sub(&pts[x as usize], p);
+                            let d = sub(&self.pts[x as usize], p);
                             if dot(&d, &d) < r2 {
                                 return true;
                             }
@@ -310,15 +323,16 @@ impl SizeField {
         id
     }
 
+    /// Squared distance from `x` to the box of node `n`.
     #[inline]
-    fn box_dist(&self, n: usize, x: &[f64; 3]) -> f64 {
+    fn box_dist2(&self, n: usize, x: &[f64; 3]) -> f64 {
         let (lo, hi) = (self.nodes[n].0, self.nodes[n].1);
         let mut d2 = 0.0;
         for k in 0..3 {
             let e = (lo[k] - x[k]).max(x[k] - hi[k]).max(0.0);
             d2 += e * e;
         }
-        d2.sqrt()
+        d2
     }
 
     /// `min(upper, h(x))`: `upper` is any known upper bound of `h(x)` (it speeds up the
@@ -346,18 +360,29 @@ impl SizeField {
         if self.nodes.is_empty() {
             return (best, site);
         }
+        // `h + s d < best` is tested on squares first (no square root): `s^2 d^2` above
+        // `(best - h)^2 (1 + PRUNE_SLACK)` means `h + s d` is above `best` beyond any rounding,
+        // so only sites that may win are evaluated, by the exact expression
+        let s2 = self.slope * self.slope;
+        let beyond = |gap: f64, d2: f64| gap <= 0.0 || s2 * d2 >= gap * gap * (1.0 + PRUNE_SLACK);
         let mut stack: [u32; 96] = [0; 96];
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
             let n = stack[sp] as usize;
             let node = &self.nodes[n];
-            if node.2 + self.slope * self.box_dist(n, x) >= best {
+            // (again: the best may have dropped since it was pushed)
+            if beyond(best - node.2, self.box_dist2(n, x)) {
                 continue;
             }
             if node.5 == [0, 0] || sp + 2 > stack.len() {
                 for i in node.3 as usize..node.4 as usize {
-                    let v = self.h[i] + self.slope * norm(&sub(&self.pts[i], x));
+                    let d = sub(&self.pts[i], x);
+                    let d2 = dot(&d, &d);
+                    if beyond(best - self.h[i], d2) {
+                        continue;
+                    }
+                    let v = self.h[i] + self.slope * d2.sqrt();
                     if v < best {
                         best = v;
                         site = i as u32;
@@ -365,17 +390,15 @@ impl SizeField {
                 }
                 continue;
             }
+            // the children that may hold a winner, the nearer box searched first
             let [a, b] = node.5;
-            // lower bounds of the children; a child that cannot beat the best is not pushed,
-            // and the one with the smaller bound is searched first
-            let la = self.nodes[a as usize].2 + self.slope * self.box_dist(a as usize, x);
-            let lb = self.nodes[b as usize].2 + self.slope * self.box_dist(b as usize, x);
-            let (first, lf, second, ls) = if la <= lb { (a, la, b, lb) } else { (b, lb, a, la) };
-            if ls < best {
+            let (da, db) = (self.box_dist2(a as usize, x), self.box_dist2(b as usize, x));
+            let (first, df, second, ds) = if da <= db { (a, da, b, db) } else { (b, db, a, da) };
+            if !beyond(best - self.nodes[second as usize].2, ds) {
                 stack[sp] = second;
                 sp += 1;
             }
-            if lf < best {
+            if !beyond(best - self.nodes[first as usize].2, df) {
                 stack[sp] = first;
                 sp += 1;
             }
@@ -383,6 +406,10 @@ impl SizeField {
         (best, site)
     }
 }
+
+/// Relative slack of the squared pruning test of [`SizeField::eval_site`] (far above the
+/// rounding of the squares, far below any meaningful size difference).
+const PRUNE_SLACK: f64 = 1e-9;
 
 /// The graded size field of the surface `(points, tris)` and its value `h_v` at every surface
 /// point (the surface sizes of [`surface_sizes`] graded by [`TetParams::size_growth`]), and the
@@ -441,7 +468,7 @@ pub fn refine(
         }
         for i in n_surf..tds.points.len() {
             if inside[i] {
-                grid.insert(i as u32, &tds.points[i], h[i]);
+                grid.insert(&tds.points[i], h[i]);
             }
         }
     }
@@ -532,7 +559,7 @@ pub fn refine(
                 let lower = (ha - s * da).max(hb - s * db);
                 let upper = (ha + s * da).min(hb + s * db);
                 let r = EXCLUSION * lower;
-                if r > 0.0 && grid.any_within(&tds.points, &p, r, lower - s * r, upper + s * r) {
+                if r > 0.0 && grid.any_within(&p, r, lower - s * r, upper + s * r) {
                     continue;
                 }
             }
@@ -621,7 +648,7 @@ pub fn refine(
             };
             if tds.commit_cavity(id, t0, ins, true)? {
                 next_fresh.extend_from_slice(ins.new_tets());
-                grid.insert(id, &p, hq);
+                grid.insert(&p, hq);
                 h.push(hq);
                 owner.push(o);
                 inserted += 1;
@@ -686,14 +713,14 @@ mod tests {
         let h: Vec<f64> = (0..n).map(|i| if i % 50 == 0 { 0.0 } else { 0.002 * 2f64.powf(6.0 * rng.unit()) }).collect();
         let mut g = PointGrid::new();
         for i in 0..n {
-            g.insert(i as u32, &pts[i], h[i]);
+            g.insert(&pts[i], h[i]);
         }
         for _ in 0..2000 {
             let p = [rng.unit(), rng.unit(), rng.unit()];
             let hp = 0.002 * 2f64.powf(6.0 * rng.unit());
             let r = EXCLUSION * hp;
             let (lo, hi) = (hp - s * r, hp + s * r);
-            let got = g.any_within(&pts, &p, r, lo, hi);
+            let got = g.any_within(&p, r, lo, hi);
             let close = (0..n).any(|i| h[i] >= lo && h[i] <= hi && norm(&sub(&pts[i], &p)) < r);
             // every close point of a size in range is found; a hit is always a real close point
             if close {
@@ -703,7 +730,7 @@ mod tests {
                 assert!((0..n).any(|i| h[i] > 0.0 && norm(&sub(&pts[i], &p)) < r));
             }
         }
-        assert!(!g.any_within(&pts, &[0.5; 3], 0.0, 0.1, 0.2));
-        assert!(!PointGrid::new().any_within(&pts, &[0.5; 3], 1.0, 0.1, 0.2));
+        assert!(!g.any_within(&[0.5; 3], 0.0, 0.1, 0.2));
+        assert!(!PointGrid::new().any_within(&[0.5; 3], 1.0, 0.1, 0.2));
     }
 }
