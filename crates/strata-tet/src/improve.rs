@@ -494,8 +494,10 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
     tds.vertex_tet.push(NONE);
     let mut best: Option<(f64, usize, [f64; 3])> = None;
     let mut rows: Vec<[u32; 4]> = Vec::new();
-    // worst quality of the cone from p over the cavity's boundary (-inf if a tet is not positive)
-    let cone = |tds: &mut Tetrahedralization, cav: &[u32], p: [f64; 3], rows: &mut Vec<[u32; 4]>| -> f64 {
+    // worst quality of the cone from p over the cavity's boundary (-inf if a tet is not positive);
+    // once it is at most `floor` the rest is not looked at (the caller only wants to know whether
+    // it beats `floor`; `-inf` for the full evaluation)
+    let cone = |tds: &mut Tetrahedralization, cav: &[u32], p: [f64; 3], rows: &mut Vec<[u32; 4]>, floor: f64| -> f64 {
         if !p.iter().all(|x| x.is_finite()) {
             return f64::NEG_INFINITY;
         }
@@ -514,6 +516,9 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
                     return f64::NEG_INFINITY;
                 }
                 q = q.min(tds.quality_ids(&r));
+                if q <= floor {
+                    return q;
+                }
                 rows.push(r);
             }
         }
@@ -523,7 +528,7 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
         let q_old = cav.iter().map(|&u| tds.quality_ids(&tds.tet_v[u as usize])).fold(f64::INFINITY, f64::min);
         let mut cur: Option<(f64, [f64; 3])> = None;
         for &p in starts {
-            let q = cone(tds, cav, p, &mut rows);
+            let q = cone(tds, cav, p, &mut rows, cur.map_or(f64::NEG_INFINITY, |c| c.0));
             if q > f64::NEG_INFINITY && cur.map_or(true, |c| q > c.0) {
                 cur = Some((q, p));
             }
@@ -536,7 +541,7 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
             for k in 0..6 {
                 let mut x = p;
                 x[k / 2] += if k % 2 == 0 { step } else { -step };
-                let qx = cone(tds, cav, x, &mut rows);
+                let qx = cone(tds, cav, x, &mut rows, q);
                 if qx > q {
                     q = qx;
                     p = x;
@@ -553,7 +558,7 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
     }
     if let Some((_, ci, p)) = best {
         let cav = &cavs[ci].0;
-        if cone(tds, cav, p, &mut rows) > f64::NEG_INFINITY {
+        if cone(tds, cav, p, &mut rows, f64::NEG_INFINITY) > f64::NEG_INFINITY {
             if let Some(ids) = tds.replace(cav, &rows, &cons.face_map)? {
                 return Ok(Some((ids, id)));
             }
@@ -649,8 +654,9 @@ fn smooth_vertex(tds: &mut Tetrahedralization, v: u32, star: &mut Vec<u32>) -> b
         }
         let p = [cur[0] + step * g[0] / gn, cur[1] + step * g[1] / gn, cur[2] + step * g[2] / gn];
         tds.points[v as usize] = p;
-        if valid(tds, star) && worst(tds, star) > best.0 {
-            best = (worst(tds, star), p);
+        let q = if valid(tds, star) { worst(tds, star) } else { f64::NEG_INFINITY };
+        if q > best.0 {
+            best = (q, p);
             cur = p;
         } else {
             step *= 0.5;
