@@ -12,10 +12,13 @@
 //! got 5x more points than its field asks for.)
 //!
 //! Rounds: every interior edge longer than about 1.4 in size units gets evenly spaced
-//! candidates; a candidate closer than 0.7 of its size to a vertex of the tets around it is
-//! rejected; the others are shuffled, Hilbert-sorted (BRIO) and inserted by constrained
-//! Bowyer–Watson (the cavity never crosses a constrained face, so no boundary triangle is ever
-//! broken).
+//! candidates; they are shuffled and Hilbert-sorted (BRIO); a candidate closer than 0.7 of its
+//! size to an interior point already accepted (a hash grid of those points, bucketed by size,
+//! answers first: about 3 candidates in 4 go there, before any walk) or to a vertex of its
+//! conflict region is rejected; the others are inserted by constrained Bowyer–Watson (the
+//! cavity never crosses a constrained face, so no boundary triangle is ever broken). The field
+//! at an accepted point is evaluated exactly, the search starting from the bound that the
+//! sites owning the region's vertices give (mostly the value itself).
 
 use crate::delaunay::{Inserter, Location};
 use crate::flips::edge_key;
