@@ -363,13 +363,13 @@ impl Tetrahedralization {
     /// (the result is then false and the mesh unchanged). On true the caller may inspect the
     /// region and then call [`Self::commit_cavity`] (with no other insertion or marking in
     /// between) or simply drop it.
-    pub(crate) fn find_cavity(
+    pub(crate) fn find_cavity<F: FnMut(&Tetrahedralization, u32) -> bool>(
         &mut self,
         pi: u32,
         t0: u32,
         ins: &mut Inserter,
         constrained: bool,
-        visit: &mut dyn FnMut(&Tetrahedralization, u32) -> bool,
+        visit: &mut F,
     ) -> bool {
         let p = self.points[pi as usize];
         let in_cav = self.new_mark();

@@ -568,15 +568,18 @@ pub fn refine(
             }
             // the tet the candidate's edge came from, while it still has that edge, holds the
             // candidate on its edge (up to rounding, which the star-shaped repair of the
-            // cavity absorbs): no walk. Otherwise walk from the last inserted point (the
-            // candidates are in BRIO order).
+            // cavity absorbs): no walk. Otherwise walk from a tet at the edge's first end.
             let t0 = if tds.is_live(t_hint) && {
                 let v = &tds.tet_v[t_hint as usize];
                 v.contains(&ea) && v.contains(&eb)
             } {
                 t_hint
             } else {
-                match tds.locate_counted(&p, ins.hint, &mut ins.rng) {
+                // from a tet at an end of the candidate's edge (the candidate is a fraction of
+                // the edge away from it), else from the last insertion
+                let start = tds.vertex_tet[ea as usize];
+                let start = if start != NONE && tds.is_live(start) { start } else { ins.hint };
+                match tds.locate_counted(&p, start, &mut ins.rng) {
                     Ok((Location::Tet(t), steps)) => {
                         ins.num_walk_steps += steps as u64;
                         t
