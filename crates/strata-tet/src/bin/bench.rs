@@ -4,7 +4,8 @@
 //! Delaunay of N uniform random points (default 100k and 1M), then the sphere-in-box fill
 //! (PATH defaults to `../shared/geometry/analytic/sphere.stl` relative to the workspace root).
 //! Prints wall times, CPU (user) time and the peak resident memory (VmHWM) so far; pass `0`
-//! as the only size to run the sphere fill alone.
+//! as the only size to run the sphere fill alone; `--hash` also prints a hash of the Delaunay
+//! output arrays (to check that a kernel change keeps the output slot for slot).
 use std::time::Instant;
 use strata_mesh::{BoundaryKind, Patch, PatchId, SurfaceMesh, VertexId};
 use strata_tet::hilbert::SplitMix;
@@ -64,8 +65,11 @@ fn main() {
     let mut sizes = Vec::new();
     let mut sphere = String::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/geometry/analytic/sphere.stl"));
     let mut i = 0;
+    let mut hash = false;
     while i < args.len() {
-        if args[i] == "--sphere" && i + 1 < args.len() {
+        if args[i] == "--hash" {
+            hash = true;
+        } else if args[i] == "--sphere" && i + 1 < args.len() {
             sphere = args[i + 1].clone();
             i += 1;
         } else if let Ok(n) = args[i].parse() {
@@ -96,6 +100,18 @@ fn main() {
             ins.num_walk_steps as f64 / n as f64,
             ins.num_cavity_tets as f64 / n as f64
         );
+        if hash {
+            // FNV-1a over the output arrays: equal hashes = the same output, slot for slot
+            let mut h = 0xcbf2_9ce4_8422_2325u64;
+            let mut eat = |x: u32| {
+                h = (h ^ x as u64).wrapping_mul(0x0100_0000_01b3);
+            };
+            tds.tet_v.iter().flatten().for_each(|&x| eat(x));
+            tds.tet_adj.iter().flatten().for_each(|&x| eat(x));
+            tds.tet_flags.iter().for_each(|&x| eat(x as u32));
+            tds.vertex_tet.iter().for_each(|&x| eat(x));
+            println!("  output hash {h:016x}");
+        }
     }
     match read_stl(&sphere) {
         None => println!("sphere-in-box: {sphere} not found, skipped"),
