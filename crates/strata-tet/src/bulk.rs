@@ -36,7 +36,7 @@ const DEAD: u32 = u32::MAX;
 /// Cavities with more boundary vertices than this link through the hash table of
 /// [`Inserter`] instead of the directed edge table (which has `n^2` entries).
 const MAX_LOCAL: u32 = 1 << LOCAL_BITS;
-const LOCAL_BITS: u32 = 7;
+const LOCAL_BITS: u32 = 6;
 const ETAB_LEN: usize = 1 << (2 * LOCAL_BITS);
 
 /// One face of the cavity boundary: the new tet `w` (the old tet with slot `f` replaced by the
@@ -45,7 +45,8 @@ const ETAB_LEN: usize = 1 << (2 * LOCAL_BITS);
 #[derive(Clone, Copy, Debug)]
 struct Bnd {
     w: [u32; 4],
-    loc: [u32; 4],
+    /// Local numbers of the face's vertices, in the order of [`FACE_VERTS`]`[f]`.
+    loc: [u32; 3],
     q: u32,
     f: u32,
     /// The new tet's slot.
@@ -255,10 +256,10 @@ struct Kernel<'a> {
     free: Vec<u32>,
     cur: u32,
     bnd: Vec<Bnd>,
-    /// Stamp and local number of the ghost vertex (see [`Pt`]).
-    ghost_loc: [u32; 2],
-    /// Directed boundary edges `(a, b)` at [`etab_index`]: `stamp << 32 | packed face`.
-    etab: Box<[u64; ETAB_LEN]>,
+    /// Directed boundary edges `(a, b)` at [`etab_index`]: the packed face of the new tet
+    /// that has the edge (in the boundary's orientation), [`NONE`] when empty (each insertion
+    /// empties the entries it used). 16 KiB, so it stays in the L1 cache.
+    etab: Box<[u32; ETAB_LEN]>,
 }
 
 /// `SIDES[f]`: for a new tet whose slot `f` holds the new point, its three other faces `j`
@@ -347,8 +348,6 @@ impl Kernel<'_> {
                 }
             }
             self.pts.iter_mut().for_each(|x| x.stamp = 0);
-            self.ghost_loc = [0, 0];
-            self.etab.iter_mut().for_each(|x| *x = 0);
             self.cur = 0;
         }
         self.cur += 1;
@@ -496,7 +495,7 @@ impl Kernel<'_> {
                     }
                     let mut w = v;
                     w[f] = pi;
-                    bnd.push(Bnd { w, loc: [0; 4], q, f: f as u32, t: NONE });
+                    bnd.push(Bnd { w, loc: [0; 3], q, f: f as u32, t: NONE });
                 }
             }
         }
@@ -508,56 +507,72 @@ impl Kernel<'_> {
         if grow > 0 {
             self.grow_to(first_new + grow)?;
         }
-        let Kernel { pts, tv, tadj, marks, free, ghost_loc, etab, .. } = self;
+        let Kernel { pts, tv, tadj, marks, free, etab, .. } = self;
         let (tv, tadj, marks, pts): (&mut [[u32; 4]], &mut [[u32; 4]], &mut [u32], &mut [Pt]) = (tv, tadj, marks, pts);
-        let etab: &mut [u64; ETAB_LEN] = etab;
+        let etab: &mut [u32; ETAB_LEN] = etab;
         // number the boundary vertices and enter each new tet's three directed boundary edges
-        // in the table
+        // in the table. The loop is branch-free but for the slot choice: a vertex met for the
+        // first time in this cavity gets the next local number by selects, and a directed
+        // edge entered twice (an open cavity boundary, an internal error) is accumulated in
+        // `dup` and reported after the loop.
         let mut nloc = 0u32;
         let mut next_new = first_new as u32;
-        let stamp = (in_cav as u64) << 32;
         let mut small = true;
+        // faces whose edges are in the table (all of them while `small`)
+        let mut entered = 0;
+        let mut dup = false;
+        let ghost = pts.len() - 1;
         for (k, b) in bnd.iter_mut().enumerate() {
             let f = b.f as usize;
-            for &kk in &FACE_VERTS[f] {
-                let x = b.w[kk];
-                let (st, loc) = if x == GHOST {
-                    let [gs, gl] = &mut *ghost_loc;
-                    (gs, gl)
-                } else {
-                    let q = &mut pts[x as usize];
-                    (&mut q.stamp, &mut q.loc)
-                };
-                if *st != in_cav {
-                    *st = in_cav;
-                    *loc = nloc;
-                    nloc += 1;
-                }
-                b.loc[kk] = *loc;
+            let fv = FACE_VERTS[f];
+            for (i, &kk) in fv.iter().enumerate() {
+                // the ghost vertex has the last row of `pts`
+                let q = &mut pts[(b.w[kk] as usize).min(ghost)];
+                let fresh = q.stamp != in_cav;
+                // a select, not a branch: whether a vertex is met for the first time is
+                // unpredictable (a third of the time)
+                let l = std::hint::select_unpredictable(fresh, nloc, q.loc);
+                nloc += fresh as u32;
+                q.stamp = in_cav;
+                q.loc = l;
+                b.loc[i] = l;
             }
-            let mut adj = [NONE; 4];
-            adj[f] = b.q;
             let nt = if let Some(&t) = cavity.get(k) {
                 t
             } else if let Some(t) = free.pop() {
+                // a free slot is marked DEAD: clear it (a cavity slot's stale stamp is older
+                // than any later one, a new slot is zero)
+                marks[t as usize] = 0;
                 t
             } else {
                 next_new += 1;
                 next_new - 1
             };
             tv[nt as usize] = b.w;
-            tadj[nt as usize] = adj;
-            marks[nt as usize] = 0;
             b.t = nt;
             tadj[ptet(b.q) as usize][pface(b.q)] = pack(nt, f);
             small &= nloc <= MAX_LOCAL;
             if small {
-                for &(j, a, c) in &SIDES[f] {
-                    let e = &mut etab[etab_index(b.loc[a], b.loc[c])];
-                    if *e >> 32 == in_cav as u64 {
-                        return Err(TetError::Internal("cavity boundary is not a closed surface"));
-                    }
-                    *e = stamp | pack(nt, j) as u64;
+                let l = b.loc;
+                // the edge (fv[i], fv[i + 1]) of the boundary face lies on the new tet's face
+                // opposite fv[i + 2]
+                for i in 0..3 {
+                    let e = &mut etab[etab_index(l[i], l[(i + 1) % 3])];
+                    dup |= *e != NONE;
+                    *e = pack(nt, fv[(i + 2) % 3]);
+                }
+                entered = k + 1;
+            }
+        }
+        if dup {
+            return Err(TetError::Internal("cavity boundary is not a closed surface"));
+        }
+        if !small {
+            // empty the entries made before the boundary outgrew the table
+            for b in &bnd[..entered] {
+                let l = b.loc;
+                for i in 0..3 {
+                    etab[etab_index(l[i], l[(i + 1) % 3])] = NONE;
                 }
             }
         }
@@ -567,18 +582,31 @@ impl Kernel<'_> {
         }
         if small {
             // each directed edge (a, b) meets its reverse (b, a): the neighbour across the face
+            // (and empties the entry)
+            let mut open = false;
             for b in bnd.iter() {
+                let f = b.f as usize;
+                let fv = FACE_VERTS[f];
+                let l = b.loc;
                 let row = &mut tadj[b.t as usize];
-                for &(j, a, c) in &SIDES[b.f as usize] {
-                    let e = etab[etab_index(b.loc[c], b.loc[a])];
-                    if e >> 32 != in_cav as u64 {
-                        return Err(TetError::Internal("cavity boundary is not a closed surface"));
-                    }
-                    row[j] = e as u32;
+                row[f] = b.q;
+                for i in 0..3 {
+                    let e = std::mem::replace(&mut etab[etab_index(l[(i + 1) % 3], l[i])], NONE);
+                    open |= e == NONE;
+                    row[fv[(i + 2) % 3]] = e;
                 }
+            }
+            if open {
+                return Err(TetError::Internal("cavity boundary is not a closed surface"));
             }
         } else {
             ins.edge_map.clear(bnd.len() * 3 / 2 + 8);
+            for b in bnd.iter() {
+                let nt = b.t;
+                let row = &mut tadj[nt as usize];
+                *row = [NONE; 4];
+                row[b.f as usize] = b.q;
+            }
             for b in bnd.iter() {
                 let nt = b.t;
                 for &(j, a, c) in &SIDES[b.f as usize] {
@@ -683,7 +711,9 @@ pub(crate) fn build_bulk(
     let first = crate::delaunay::initial_simplex(&tds.points, order)?;
     // tds.points stays as it is (a copy back at the end cost more than the memory it saves)
     let bounds = StaticBounds::new(&tds.points);
-    let pts: Vec<Pt> = tds.points.iter().map(|&c| Pt { c, stamp: 0, loc: 0 }).collect();
+    // one more row for the ghost vertex's stamp and local number (its coordinates unused)
+    let pts: Vec<Pt> =
+        tds.points.iter().chain(std::iter::once(&[0.0; 3])).map(|&c| Pt { c, stamp: 0, loc: 0 }).collect();
     // 6.5 tets per point are expected (Delaunay of random points); the arrays are allocated
     // zeroed, i.e. as untouched pages, which become resident as the slots are used
     let cap = 7 * order.len() + 16;
@@ -698,8 +728,7 @@ pub(crate) fn build_bulk(
         free: Vec::new(),
         cur: 0,
         bnd: Vec::new(),
-        ghost_loc: [0, 0],
-        etab: Box::new([0; ETAB_LEN]),
+        etab: Box::new([NONE; ETAB_LEN]),
     };
     let result = (|| {
         let t0 = k.init_first(first)?;
@@ -731,7 +760,7 @@ pub(crate) fn build_bulk(
     let mut flags = vec![0u8; n];
     // by kernel ids first (they follow the insertion order, as the slots roughly do, so these
     // accesses are local), renamed per vertex after
-    let mut vertex_tet = vec![NONE; pts.len()];
+    let mut vertex_tet = vec![NONE; tds.points.len()];
     for t in (0..n).rev() {
         let v = &mut tv[t];
         if marks[t] == DEAD {
@@ -756,7 +785,7 @@ pub(crate) fn build_bulk(
     }
     drop(marks);
     if !rename.is_empty() {
-        let mut renamed = vec![NONE; pts.len()];
+        let mut renamed = vec![NONE; tds.points.len()];
         for (x, &t) in vertex_tet.iter().enumerate() {
             // the highest slot (NONE lowest), should `rename` not be one to one
             let e = &mut renamed[rename[x] as usize];
