@@ -120,16 +120,22 @@ fn orient_s(bounds: &StaticBounds, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: 
     }
 }
 
-/// The sign of `insphere` (strata convention) when the static filter certifies it.
+/// The sign of `insphere` (strata convention) when the static filter certifies it. With
+/// `AVX`, the determinant is [`avx::insphere_det`] (the caller runs with AVX2 enabled).
 #[inline(always)]
-fn insphere_s(
-    bounds: &StaticBounds,
-    a: &[f64; 3],
-    b: &[f64; 3],
-    c: &[f64; 3],
-    d: &[f64; 3],
-    e: &[f64; 3],
-) -> Option<Sign> {
+fn insphere_s<const AVX: bool>(bounds: &StaticBounds, pa: &Pt, pb: &Pt, pc: &Pt, pd: &Pt, e: &[f64; 3]) -> Option<Sign> {
+    let (a, b, c, d) = (&pa.c, &pb.c, &pc.c, &pd.c);
+    #[cfg(target_arch = "x86_64")]
+    let det = if AVX {
+        // SAFETY: `AVX` is true only under `Kernel::run_avx2`, which requires AVX2
+        #[allow(unsafe_code)]
+        unsafe {
+            avx::insphere_det(pa, pb, pc, pd, e)
+        }
+    } else {
+        insphere_det(a, b, c, d, e)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
     let det = insphere_det(a, b, c, d, e);
     // Shewchuk's insphere is positive inside for his positive orientation (our negative).
     if det > bounds.isp {
@@ -404,6 +410,7 @@ impl Kernel<'_> {
 
     /// Visibility walk from `start` (the random start face of [`crate::delaunay`]); the face
     /// through which a tet was entered is not tested again (`p` lies strictly on its inner side).
+    #[inline(always)]
     fn locate(&self, p: &[f64; 3], start: u32, rng: &mut SplitMix) -> Result<(Location, usize), TetError> {
         let mut t = start;
         if self.marks[t as usize] == DEAD {
@@ -448,7 +455,8 @@ impl Kernel<'_> {
         Err(TetError::BudgetExceeded { stage: "point location walk" })
     }
 
-    fn insert(&mut self, pi: u32, t0: u32, ins: &mut Inserter) -> Result<(), TetError> {
+    #[inline(always)]
+    fn insert<const AVX: bool>(&mut self, pi: u32, t0: u32, ins: &mut Inserter) -> Result<(), TetError> {
         let in_cav = self.new_mark();
         let rejected = self.new_mark();
         let mut bnd = std::mem::take(&mut self.bnd);
@@ -486,7 +494,7 @@ impl Kernel<'_> {
                     let mu = mus[f];
                     let u = ptet(q) as usize;
                     if mu != rejected {
-                        if geo.in_conflict(tv, tadj, u, &p, pi) {
+                        if geo.in_conflict::<AVX>(tv, tadj, u, &p, pi) {
                             marks[u] = in_cav;
                             cavity.push(u as u32);
                             continue;
@@ -631,6 +639,97 @@ impl Kernel<'_> {
     }
 }
 
+impl Kernel<'_> {
+    /// Inserts the points of `order` but `first` (the initial simplex).
+    #[inline(always)]
+    fn run<const AVX: bool>(&mut self, order: &[u32], first: [u32; 4], ins: &mut Inserter) -> Result<(), TetError> {
+        for &pi in order {
+            if first.contains(&pi) {
+                continue;
+            }
+            let p = self.pts[pi as usize].c;
+            let (loc, steps) = self.locate(&p, ins.hint, &mut ins.rng)?;
+            ins.num_walk_steps += steps as u64;
+            match loc {
+                Location::Vertex(v) => {
+                    let (a, b) = if v < pi { (v, pi) } else { (pi, v) };
+                    return Err(TetError::DuplicatePoint { a, b });
+                }
+                Location::Tet(t) => self.insert::<AVX>(pi, t, ins)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Kernel::run`] compiled with AVX2, with the insphere determinant of [`avx`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(unsafe_code)]
+    unsafe fn run_avx2(&mut self, order: &[u32], first: [u32; 4], ins: &mut Inserter) -> Result<(), TetError> {
+        self.run::<true>(order, first, ins)
+    }
+}
+
+/// The insphere determinant on four-wide AVX registers: a measured hot spot (100k random
+/// points: the kernel's instructions -24 % against the paired SSE2 [`insphere_det`]), hence
+/// the one `unsafe` module of the crate (target-feature code behind a run-time check).
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx {
+    use super::Pt;
+    use std::arch::x86_64::*;
+
+    /// The stage-A insphere determinant of [`super::insphere_det_scalar`], the same value
+    /// (bit for bit but for the sign of a zero, which the filter's `|det| > bound` test does
+    /// not see): the four points are the lanes (a, b, c, d) of one register per axis, and
+    /// every lane computes one of the four terms of each step, with the same IEEE operation on
+    /// the same operands as the scalar expression (`x + (-y)` is `x - y`, `v - u` is
+    /// `-(u - v)` up to the sign of a zero, and products commute exactly).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(super) unsafe fn insphere_det(a: &Pt, b: &Pt, c: &Pt, d: &Pt, e: &[f64; 3]) -> f64 {
+        // SAFETY: `Pt` is 32 bytes, 32-byte aligned, its first three f64 the coordinates (repr(C));
+        // the fourth lane reads `stamp` and `loc`, which only end up in a discarded lane
+        let ld = |p: &Pt| unsafe { _mm256_load_pd(p as *const Pt as *const f64) };
+        let (ra, rb, rc, rd) = (ld(a), ld(b), ld(c), ld(d));
+        // transpose: (x, y, z) of a, b, c, d
+        let t0 = _mm256_unpacklo_pd(ra, rb); // ax bx az bz
+        let t1 = _mm256_unpackhi_pd(ra, rb); // ay by aw bw
+        let t2 = _mm256_unpacklo_pd(rc, rd); // cx dx cz dz
+        let t3 = _mm256_unpackhi_pd(rc, rd); // cy dy cw dw
+        let x = _mm256_sub_pd(_mm256_permute2f128_pd::<0x20>(t0, t2), _mm256_set1_pd(e[0]));
+        let y = _mm256_sub_pd(_mm256_permute2f128_pd::<0x20>(t1, t3), _mm256_set1_pd(e[1]));
+        let z = _mm256_sub_pd(_mm256_permute2f128_pd::<0x31>(t0, t2), _mm256_set1_pd(e[2]));
+        // rotations of the lanes: r1 (b, c, d, a), r2 (c, d, a, b), r3 (d, a, b, c)
+        let r1 = |v: __m256d| _mm256_permute4x64_pd::<0b00_11_10_01>(v);
+        let r2 = |v: __m256d| _mm256_permute2f128_pd::<0x01>(v, v);
+        let r3 = |v: __m256d| _mm256_permute4x64_pd::<0b10_01_00_11>(v);
+        // (ab, bc, cd, da) and (ac, bd, -ac, -bd)
+        let m1 = _mm256_sub_pd(_mm256_mul_pd(x, r1(y)), _mm256_mul_pd(r1(x), y));
+        let m2 = _mm256_sub_pd(_mm256_mul_pd(x, r2(y)), _mm256_mul_pd(r2(x), y));
+        // (abc, bcd, cda, dab): e.g. abc = (aez bc - bez ac) + cez ab
+        let t = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(z, r1(m1)), _mm256_mul_pd(r1(z), r2(m2))),
+            _mm256_mul_pd(r2(z), m1),
+        );
+        // (alift, blift, clift, dlift)
+        let l = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, x), _mm256_mul_pd(y, y)), _mm256_mul_pd(z, z));
+        // (dlift abc, alift bcd, blift cda, clift dab)
+        let p = _mm256_mul_pd(r3(l), t);
+        let lo = _mm256_castpd256_pd128(p);
+        let hi = _mm256_extractf128_pd::<1>(p);
+        // (dlift abc - clift dab, blift cda - alift bcd)
+        let w = _mm_sub_pd(_mm_unpacklo_pd(lo, hi), _mm_shuffle_pd::<0b11>(hi, lo));
+        _mm_cvtsd_f64(_mm_add_sd(w, _mm_unpackhi_pd(w, w)))
+    }
+}
+
 /// Index of the directed edge between local vertices `a` and `b` (both `< MAX_LOCAL`) in the
 /// edge table; the mask lets the compiler drop the bounds check.
 #[inline(always)]
@@ -654,9 +753,10 @@ impl Geo<'_> {
     }
 
     #[inline(always)]
-    fn finite_conflict(&self, v: &[u32; 4], p: &[f64; 3], pi: u32) -> bool {
-        let q = |i: usize| &self.pts[v[i] as usize].c;
-        let s = match insphere_s(&self.bounds, q(0), q(1), q(2), q(3), p) {
+    fn finite_conflict<const AVX: bool>(&self, v: &[u32; 4], p: &[f64; 3], pi: u32) -> bool {
+        let r = |i: usize| &self.pts[v[i] as usize];
+        let q = |i: usize| &r(i).c;
+        let s = match insphere_s::<AVX>(&self.bounds, r(0), r(1), r(2), r(3), p) {
             Some(s) => s,
             None => {
                 let id = |x: u32| if self.sos.is_empty() { x } else { self.sos[x as usize] };
@@ -669,14 +769,14 @@ impl Geo<'_> {
     /// True when tet `t` conflicts with `p`: inside its perturbed circumsphere (finite tet),
     /// or beyond / on the circle of its finite face (ghost tet), as in [`crate::delaunay`].
     #[inline(always)]
-    fn in_conflict(&self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
+    fn in_conflict<const AVX: bool>(&self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
         let v = &tv[t];
         // the kernel keeps the ghost vertex in slot 3 (the initial ghosts have it there and a
         // new tet keeps the slots of its old one), the others are tested for totality
         let g = if v[3] == GHOST {
             3
         } else if v[0].max(v[1]).max(v[2]) != GHOST {
-            return self.finite_conflict(v, p, pi);
+            return self.finite_conflict::<AVX>(v, p, pi);
         } else if v[0] == GHOST {
             0
         } else if v[1] == GHOST {
@@ -689,7 +789,7 @@ impl Geo<'_> {
             Sign::Negative => false,
             Sign::Zero => {
                 let u = ptet(tadj[t][g]);
-                self.finite_conflict(&tv[u as usize], p, pi)
+                self.finite_conflict::<AVX>(&tv[u as usize], p, pi)
             }
         }
     }
@@ -730,26 +830,16 @@ pub(crate) fn build_bulk(
         bnd: Vec::new(),
         etab: Box::new([NONE; ETAB_LEN]),
     };
-    let result = (|| {
-        let t0 = k.init_first(first)?;
+    let result = k.init_first(first).and_then(|t0| {
         ins.hint = t0;
-        for &pi in order {
-            if first.contains(&pi) {
-                continue;
-            }
-            let p = k.pts[pi as usize].c;
-            let (loc, steps) = k.locate(&p, ins.hint, &mut ins.rng)?;
-            ins.num_walk_steps += steps as u64;
-            match loc {
-                Location::Vertex(v) => {
-                    let (a, b) = if v < pi { (v, pi) } else { (pi, v) };
-                    return Err(TetError::DuplicatePoint { a, b });
-                }
-                Location::Tet(t) => k.insert(pi, t, ins)?,
-            }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2
+            #[allow(unsafe_code)]
+            return unsafe { k.run_avx2(order, first, ins) };
         }
-        Ok(())
-    })();
+        k.run::<false>(order, first, ins)
+    });
     let Kernel { mut tv, mut tadj, mut marks, free, pts, used, .. } = k;
     tv.truncate(used);
     tadj.truncate(used);
@@ -909,7 +999,8 @@ mod tests {
         both(sph);
     }
     #[test]
-    fn paired_insphere_is_bitwise_the_scalar_one() {
+    #[allow(unsafe_code)]
+    fn paired_and_avx_insphere_are_bitwise_the_scalar_one() {
         let mut r = SplitMix(9);
         for k in 0..200_000 {
             let scale = [1.0, 1e-7, 1e9, 3.0e-3][k % 4];
@@ -922,6 +1013,16 @@ mod tests {
             let a = insphere_det(&q[0], &q[1], &q[2], &q[3], &q[4]);
             let b = insphere_det_scalar(&q[0], &q[1], &q[2], &q[3], &q[4]);
             assert_eq!(a.to_bits(), b.to_bits(), "{q:?}");
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // junk in the scratch lane must not matter
+                let pt = |c: [f64; 3]| Pt { c, stamp: u32::MAX - k as u32, loc: 0x7ff8_0000 };
+                let (pa, pb, pc, pd) = (pt(q[0]), pt(q[1]), pt(q[2]), pt(q[3]));
+                // SAFETY: the CPU has AVX2
+                let v = unsafe { avx::insphere_det(&pa, &pb, &pc, &pd, &q[4]) };
+                // the same value; a zero may have the other sign
+                assert!(v.to_bits() == b.to_bits() || (v == 0.0 && b == 0.0), "{q:?}: {v} {b}");
+            }
         }
     }
 }

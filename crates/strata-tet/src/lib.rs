@@ -71,7 +71,7 @@
 //! At most 2^30 tet slots (`4*t+i` packing in `u32`), [`TetError::CapacityExceeded`] beyond.
 //! Self-intersecting input is not detected by a separate exact test: it shows up as
 //! [`TetError::UnrecoverableFace`] or [`TetError::InconsistentRegion`].
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![deny(rustdoc::broken_intra_doc_links)]
 // Index loops over the 4 faces / 6 edges / 3 coordinates read better than iterator chains
 // in this geometry code; the rest is checked.
