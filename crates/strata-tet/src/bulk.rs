@@ -31,7 +31,12 @@ use crate::TetError;
 use strata_predicates::orient3d_filtered;
 use strata_predicates::{insphere_sos, orient3d, Sign};
 
-const DEAD: u32 = u32::MAX;
+/// [`Kernel::marks`]: a free slot.
+const DEAD: u8 = 3;
+/// [`Kernel::marks`]: in the current cavity.
+const IN_CAV: u8 = 1;
+/// [`Kernel::marks`]: tested against the current point, not in conflict.
+const REJECTED: u8 = 2;
 
 /// Cavities with more boundary vertices than this link through the hash table of
 /// [`Inserter`] instead of the directed edge table (which has `n^2` entries).
@@ -255,8 +260,11 @@ struct Kernel<'a> {
     tv: Vec<[u32; 4]>,
     /// Four packed neighbour faces per tet slot (becomes [`Tetrahedralization::tet_adj`]).
     tadj: Vec<[u32; 4]>,
-    /// Cavity stamp per tet slot; [`DEAD`] for a free slot.
-    marks: Vec<u32>,
+    /// Per tet slot: 0, [`IN_CAV`] or [`REJECTED`] (during an insertion, which clears the
+    /// marks it set), or [`DEAD`] for a free slot. One byte, so that the neighbour marks read
+    /// by the cavity search (four random slots per cavity tet) hit the cache more often than
+    /// four-byte stamps did.
+    marks: Vec<u8>,
     /// Slots `0..used` of the three arrays are in use; the rest are zero pages.
     used: usize,
     free: Vec<u32>,
@@ -346,13 +354,9 @@ impl Kernel<'_> {
         self.tadj[u as usize][g] = pack(t, f);
     }
 
+    /// A new stamp for the local numbering of [`Pt`].
     fn new_mark(&mut self) -> u32 {
         if self.cur >= u32::MAX - 4 {
-            for m in self.marks[..self.used].iter_mut() {
-                if *m != DEAD {
-                    *m = 0;
-                }
-            }
             self.pts.iter_mut().for_each(|x| x.stamp = 0);
             self.cur = 0;
         }
@@ -457,8 +461,8 @@ impl Kernel<'_> {
 
     #[inline(always)]
     fn insert<const AVX: bool>(&mut self, pi: u32, t0: u32, ins: &mut Inserter) -> Result<(), TetError> {
-        let in_cav = self.new_mark();
-        let rejected = self.new_mark();
+        let stamp = self.new_mark();
+        let (in_cav, rejected) = (IN_CAV, REJECTED);
         let mut bnd = std::mem::take(&mut self.bnd);
         bnd.clear();
         let cavity = &mut ins.cavity;
@@ -469,7 +473,7 @@ impl Kernel<'_> {
             let geo = Geo { pts: &self.pts, bounds: self.bounds, sos: self.sos };
             let tv: &[[u32; 4]] = &self.tv;
             let tadj: &[[u32; 4]] = &self.tadj;
-            let marks: &mut [u32] = &mut self.marks;
+            let marks: &mut [u8] = &mut self.marks;
             marks[t0 as usize] = in_cav;
             cavity.push(t0);
             // breadth-first search (the cavity list is the queue) of the conflict zone; a face to a non-conflicting tet is a
@@ -516,7 +520,7 @@ impl Kernel<'_> {
             self.grow_to(first_new + grow)?;
         }
         let Kernel { pts, tv, tadj, marks, free, etab, .. } = self;
-        let (tv, tadj, marks, pts): (&mut [[u32; 4]], &mut [[u32; 4]], &mut [u32], &mut [Pt]) = (tv, tadj, marks, pts);
+        let (tv, tadj, marks, pts): (&mut [[u32; 4]], &mut [[u32; 4]], &mut [u8], &mut [Pt]) = (tv, tadj, marks, pts);
         let etab: &mut [u32; ETAB_LEN] = etab;
         // number the boundary vertices and enter each new tet's three directed boundary edges
         // in the table. The loop is branch-free but for the slot choice: a vertex met for the
@@ -536,26 +540,27 @@ impl Kernel<'_> {
             for (i, &kk) in fv.iter().enumerate() {
                 // the ghost vertex has the last row of `pts`
                 let q = &mut pts[(b.w[kk] as usize).min(ghost)];
-                let fresh = q.stamp != in_cav;
+                let fresh = q.stamp != stamp;
                 // a select, not a branch: whether a vertex is met for the first time is
                 // unpredictable (a third of the time)
                 let l = std::hint::select_unpredictable(fresh, nloc, q.loc);
                 nloc += fresh as u32;
-                q.stamp = in_cav;
+                q.stamp = stamp;
                 q.loc = l;
                 b.loc[i] = l;
             }
             let nt = if let Some(&t) = cavity.get(k) {
                 t
             } else if let Some(t) = free.pop() {
-                // a free slot is marked DEAD: clear it (a cavity slot's stale stamp is older
-                // than any later one, a new slot is zero)
-                marks[t as usize] = 0;
                 t
             } else {
                 next_new += 1;
                 next_new - 1
             };
+            // clear the marks of the search: the new tet's slot (a cavity tet, a free one, or
+            // a new one, zero already) and the outer tet (rejected)
+            marks[nt as usize] = 0;
+            marks[ptet(b.q) as usize] = 0;
             tv[nt as usize] = b.w;
             b.t = nt;
             tadj[ptet(b.q) as usize][pface(b.q)] = pack(nt, f);
@@ -817,13 +822,16 @@ pub(crate) fn build_bulk(
     // 6.5 tets per point are expected (Delaunay of random points); the arrays are allocated
     // zeroed, i.e. as untouched pages, which become resident as the slots are used
     let cap = 7 * order.len() + 16;
+    let tv = vec![[0u32; 4]; cap];
+    let tadj = vec![[0u32; 4]; cap];
+    let marks = vec![0u8; cap];
     let mut k = Kernel {
         pts,
         sos: &tds.sos_ids,
         bounds,
-        tv: vec![[0; 4]; cap],
-        tadj: vec![[0; 4]; cap],
-        marks: vec![0; cap],
+        tv,
+        tadj,
+        marks,
         used: 0,
         free: Vec::new(),
         cur: 0,
