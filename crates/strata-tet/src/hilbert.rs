@@ -45,18 +45,19 @@ pub fn hilbert_index(x: [u32; 3]) -> u64 {
 /// The Hilbert index of `x` on a grid of `2^bits` cells per axis (`1 <= bits <= 21`).
 pub fn hilbert_index_bits(mut x: [u32; 3], bits: u32) -> u64 {
     // Skilling: axes to transpose.
+    // Branch-free (masks instead of Skilling's tests of the bits, which are coin flips for
+    // random points): the same transform.
     let m = 1u32 << (bits - 1);
     let mut q = m;
     while q > 1 {
         let p = q - 1;
         for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            // all ones when bit q of x[i] is set: invert the low bits of x[0]; else exchange
+            // the low bits of x[0] and x[i] (nothing for i = 0)
+            let set = 0u32.wrapping_sub((x[i] & q != 0) as u32);
+            let t = (x[0] ^ x[i]) & p & !set;
+            x[0] ^= (p & set) | t;
+            x[i] ^= t;
         }
         q >>= 1;
     }
@@ -66,9 +67,7 @@ pub fn hilbert_index_bits(mut x: [u32; 3], bits: u32) -> u64 {
     let mut t = 0;
     let mut q = m;
     while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
+        t ^= (q - 1) & 0u32.wrapping_sub((x[2] & q != 0) as u32);
         q >>= 1;
     }
     for xi in x.iter_mut() {
@@ -247,6 +246,58 @@ fn radix_sort_by_key(v: &mut Vec<(u64, u32)>, tmp: &mut Vec<(u64, u32)>, key_bit
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Skilling's transform with its branches, as published (the reference of the
+    /// branch-free [`hilbert_index_bits`]).
+    fn hilbert_index_branchy(mut x: [u32; 3], bits: u32) -> u64 {
+        let m = 1u32 << (bits - 1);
+        let mut q = m;
+        while q > 1 {
+            let p = q - 1;
+            for i in 0..3 {
+                if x[i] & q != 0 {
+                    x[0] ^= p;
+                } else {
+                    let t = (x[0] ^ x[i]) & p;
+                    x[0] ^= t;
+                    x[i] ^= t;
+                }
+            }
+            q >>= 1;
+        }
+        for i in 1..3 {
+            x[i] ^= x[i - 1];
+        }
+        let mut t = 0;
+        let mut q = m;
+        while q > 1 {
+            if x[2] & q != 0 {
+                t ^= q - 1;
+            }
+            q >>= 1;
+        }
+        for xi in x.iter_mut() {
+            *xi ^= t;
+        }
+        let mut h = 0u64;
+        for b in (0..bits).rev() {
+            for xi in x.iter() {
+                h = (h << 1) | ((xi >> b) & 1) as u64;
+            }
+        }
+        h
+    }
+
+    #[test]
+    fn branch_free_hilbert_is_skillings() {
+        let mut rng = SplitMix(23);
+        for bits in 1..=BITS {
+            for _ in 0..5000 {
+                let x = [0; 3].map(|_| (rng.next_u64() as u32) & ((1u32 << bits) - 1));
+                assert_eq!(hilbert_index_bits(x, bits), hilbert_index_branchy(x, bits), "{x:?} {bits}");
+            }
+        }
+    }
 
     #[test]
     fn hilbert_is_a_bijection_on_a_small_grid() {
