@@ -58,6 +58,8 @@ struct Bnd {
     t: u32,
 }
 
+const BND0: Bnd = Bnd { w: [0; 4], loc: [0; 3], q: 0, f: 0, t: 0 };
+
 const EPS: f64 = f64::EPSILON * 0.5; // 2^-53, Shewchuk's epsilon
 const O3D_BOUND_A: f64 = (7.0 + 56.0 * EPS) * EPS;
 const ISP_BOUND_A: f64 = (16.0 + 224.0 * EPS) * EPS;
@@ -143,10 +145,11 @@ fn insphere_s<const AVX: bool>(bounds: &StaticBounds, pa: &Pt, pb: &Pt, pc: &Pt,
     #[cfg(not(target_arch = "x86_64"))]
     let det = insphere_det(a, b, c, d, e);
     // Shewchuk's insphere is positive inside for his positive orientation (our negative).
-    if det > bounds.isp {
-        Some(Sign::Negative)
-    } else if -det > bounds.isp {
-        Some(Sign::Positive)
+    // One (well predicted) branch on certainty; the sign itself, a coin flip in the cavity
+    // search, is a value (`det > bound` and `-det > bound` are `|det| > bound` and the sign
+    // of det; bound >= 0 and a NaN fails both).
+    if det.abs() > bounds.isp {
+        Some(std::hint::select_unpredictable(det > 0.0, Sign::Negative, Sign::Positive))
     } else {
         insphere_filter(a, b, c, d, e)
     }
@@ -269,6 +272,9 @@ struct Kernel<'a> {
     used: usize,
     free: Vec<u32>,
     cur: u32,
+    /// Scratch of [`Kernel::insert`], used as fixed-size buffers (their lengths are their
+    /// capacities): the cavity tets, the boundary faces.
+    cav: Vec<u32>,
     bnd: Vec<Bnd>,
     /// Directed boundary edges `(a, b)` at [`etab_index`]: the packed face of the new tet
     /// that has the edge (in the boundary's orientation), [`NONE`] when empty (each insertion
@@ -463,10 +469,17 @@ impl Kernel<'_> {
     fn insert<const AVX: bool>(&mut self, pi: u32, t0: u32, ins: &mut Inserter) -> Result<(), TetError> {
         let stamp = self.new_mark();
         let (in_cav, rejected) = (IN_CAV, REJECTED);
+        // the cavity list and the boundary faces are written branch-free: each tested face
+        // is stored in both, and only one of the two counts moves on (whether a neighbour
+        // conflicts is a coin flip, the branch on it was the most mispredicted one)
+        let mut cav = std::mem::take(&mut self.cav);
         let mut bnd = std::mem::take(&mut self.bnd);
-        bnd.clear();
-        let cavity = &mut ins.cavity;
-        cavity.clear();
+        if cav.is_empty() || bnd.is_empty() {
+            // (only after an error return left them taken)
+            cav.resize(256, 0);
+            bnd.resize(256, BND0);
+        }
+        let (mut ncav, mut nb) = (1, 0);
         {
             // local slices: the compiler keeps their bases in registers across the stores
             let p = self.pts[pi as usize].c;
@@ -475,12 +488,18 @@ impl Kernel<'_> {
             let tadj: &[[u32; 4]] = &self.tadj;
             let marks: &mut [u8] = &mut self.marks;
             marks[t0 as usize] = in_cav;
-            cavity.push(t0);
+            cav[0] = t0;
             // breadth-first search (the cavity list is the queue) of the conflict zone; a face to a non-conflicting tet is a
             // face of the cavity boundary (each is met exactly once, from its cavity side)
             let mut next = 0;
-            while let Some(&t) = cavity.get(next) {
+            while next < ncav {
+                let t = cav[next];
                 next += 1;
+                // room for the at most four entries this tet adds
+                if ncav + 4 > cav.len() || nb + 4 > bnd.len() {
+                    cav.resize(2 * cav.len(), 0);
+                    bnd.resize(2 * bnd.len(), BND0);
+                }
                 let (v, adj) = (tv[t as usize], tadj[t as usize]);
                 // the four neighbour stamps are loaded up front: independent misses overlap
                 let mus = adj.map(|q| marks[ptet(q) as usize]);
@@ -495,22 +514,26 @@ impl Kernel<'_> {
                     let f = todo.trailing_zeros() as usize & 3;
                     todo &= todo - 1;
                     let q = adj[f];
-                    let mu = mus[f];
                     let u = ptet(q) as usize;
-                    if mu != rejected {
-                        if geo.in_conflict::<AVX>(tv, tadj, u, &p, pi) {
-                            marks[u] = in_cav;
-                            cavity.push(u as u32);
-                            continue;
-                        }
-                        marks[u] = rejected;
-                    }
+                    let c = mus[f] != rejected && geo.in_conflict::<AVX>(tv, tadj, u, &p, pi);
+                    // opaque, or the compiler threads the paths of the test to two copies of
+                    // the code below, i.e. branches on the coin flip again
+                    let c = std::hint::black_box(c);
+                    marks[u] = std::hint::select_unpredictable(c, in_cav, rejected);
+                    cav[ncav] = u as u32;
+                    ncav += c as usize;
                     let mut w = v;
                     w[f] = pi;
-                    bnd.push(Bnd { w, loc: [0; 3], q, f: f as u32, t: NONE });
+                    // (loc and t are written by the linking below)
+                    let b = &mut bnd[nb];
+                    (b.w, b.q, b.f) = (w, q, f as u32);
+                    nb += !c as usize;
                 }
             }
         }
+        let cavity = &cav[..ncav];
+        let bnd_all = &mut bnd;
+        let bnd = &mut bnd_all[..nb];
         ins.num_cavity_tets += cavity.len() as u64;
         // the new tets, in the cavity's slots first, then the free ones, then new slots (grown
         // here, so that the loops below work on plain slices whose bases stay in registers)
@@ -639,7 +662,8 @@ impl Kernel<'_> {
         if let Some(b) = bnd.last() {
             ins.hint = b.t;
         }
-        self.bnd = bnd;
+        self.bnd = std::mem::take(bnd_all);
+        self.cav = cav;
         Ok(())
     }
 }
@@ -835,7 +859,8 @@ pub(crate) fn build_bulk(
         used: 0,
         free: Vec::new(),
         cur: 0,
-        bnd: Vec::new(),
+        cav: vec![0; 256],
+        bnd: vec![BND0; 256],
         etab: Box::new([NONE; ETAB_LEN]),
     };
     let result = k.init_first(first).and_then(|t0| {
