@@ -522,8 +522,9 @@ impl Kernel<'_> {
                     marks[u] = std::hint::select_unpredictable(c, in_cav, rejected);
                     cav[ncav] = u as u32;
                     ncav += c as usize;
-                    let mut w = v;
-                    w[f] = pi;
+                    // v with pi in slot f, by selects: a store into slot f of a copy and the
+                    // reload of the whole row stalled on store forwarding
+                    let w: [u32; 4] = std::array::from_fn(|k| if k == f { pi } else { v[k] });
                     // (loc and t are written by the linking below)
                     let b = &mut bnd[nb];
                     (b.w, b.q, b.f) = (w, q, f as u32);
@@ -560,18 +561,21 @@ impl Kernel<'_> {
         for (k, b) in bnd.iter_mut().enumerate() {
             let f = b.f as usize;
             let fv = FACE_VERTS[f];
+            // (in registers, then stored whole: reloading the row after three narrow
+            // stores stalled on store forwarding)
+            let mut l = [0u32; 3];
             for (i, &kk) in fv.iter().enumerate() {
                 // the ghost vertex has the last row of `pts`
                 let q = &mut pts[(b.w[kk] as usize).min(ghost)];
                 let fresh = q.stamp != stamp;
                 // a select, not a branch: whether a vertex is met for the first time is
                 // unpredictable (a third of the time)
-                let l = std::hint::select_unpredictable(fresh, nloc, q.loc);
+                l[i] = std::hint::select_unpredictable(fresh, nloc, q.loc);
                 nloc += fresh as u32;
                 q.stamp = stamp;
-                q.loc = l;
-                b.loc[i] = l;
+                q.loc = l[i];
             }
+            b.loc = l;
             let nt = if let Some(&t) = cavity.get(k) {
                 t
             } else if let Some(t) = free.pop() {
@@ -589,7 +593,6 @@ impl Kernel<'_> {
             tadj[ptet(b.q) as usize][pface(b.q)] = pack(nt, f);
             small &= nloc <= MAX_LOCAL;
             if small {
-                let l = b.loc;
                 // the edge (fv[i], fv[i + 1]) of the boundary face lies on the new tet's face
                 // opposite fv[i + 2]
                 for i in 0..3 {
