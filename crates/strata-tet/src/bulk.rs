@@ -7,19 +7,25 @@
 //! tetrahedra", IJNME 117(9), 2019, doi:10.1002/nme.5987):
 //!
 //! * a tet's four vertices and its four neighbour faces are 16-byte aligned rows of two
-//!   arrays (one cache line each), its cavity stamp a `u32` of a third; the vertex and
+//!   arrays (one cache line each), its cavity mark one byte of a third; the vertex and
 //!   neighbour arrays become [`Tetrahedralization::tet_v`] and `tet_adj` as they are, so there
 //!   is no copy (and no second allocation) at the end;
-//! * the cavity search (breadth first over the cavity list, per-tet stamps) collects the
-//!   boundary faces as it goes;
+//! * the cavity search (breadth first over the cavity list) collects the boundary faces as it
+//!   goes, branch-free on the outcome of each conflict test (each tested face is written to
+//!   both the cavity list and the boundary list, one count advances); the marks it sets
+//!   (in cavity / rejected) are cleared as the new tets are linked;
+//! * the static insphere determinant is evaluated on four-wide AVX2 registers when the CPU
+//!   has them ([`avx`]; the insertion loop is compiled twice, one run-time check), with the
+//!   same value as the scalar expression, so the same signs either way;
 //! * the new tets take the cavity's slots first;
 //! * the new tets are linked through a table of directed boundary edges indexed by small local
 //!   vertex numbers (each boundary edge appears once in each direction on the closed, oriented
-//!   cavity boundary), without hashing;
+//!   cavity boundary), without hashing; the numbering is branch-free and the 16 KiB table is
+//!   emptied as it is read, so it stays in L1;
 //! * a static floating-point filter (Shewchuk's error bound, with the permanent bounded once by
 //!   the bounding box, see [`StaticBounds`]) runs in front of the semi-static filters of
 //!   [`crate::filters`] and the exact predicates;
-//! * the walk does not re-test the face it just crossed.
+//! * the walk does not re-test the face it just crossed, and starts from the last new tet.
 //!
 //! The slot arrays become the [`Tetrahedralization`] arrays at the end, in place.
 
