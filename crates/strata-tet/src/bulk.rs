@@ -846,6 +846,18 @@ pub(crate) fn build_bulk(
     ins: &mut Inserter,
     rename: &[u32],
 ) -> Result<(), TetError> {
+    build_bulk_with(tds, order, ins, rename, true)
+}
+
+/// [`build_bulk`], with the AVX2 code only when `allow_avx` (and the CPU has it); without, the
+/// portable code (the same output: tested).
+fn build_bulk_with(
+    tds: &mut Tetrahedralization,
+    order: &[u32],
+    ins: &mut Inserter,
+    rename: &[u32],
+    allow_avx: bool,
+) -> Result<(), TetError> {
     let first = crate::delaunay::initial_simplex(&tds.points, order)?;
     // tds.points stays as it is (a copy back at the end cost more than the memory it saves)
     let bounds = StaticBounds::new(&tds.points);
@@ -874,8 +886,10 @@ pub(crate) fn build_bulk(
     };
     let result = k.init_first(first).and_then(|t0| {
         ins.hint = t0;
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = allow_avx;
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if allow_avx && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2
             #[allow(unsafe_code)]
             return unsafe { k.run_avx2(order, first, ins) };
@@ -978,6 +992,12 @@ mod tests {
         b.rebuild_vertex_tet();
         assert_eq!(vt, b.vertex_tet);
         b.check(true).unwrap();
+        // the portable code (no AVX2) builds the same arrays, slot for slot
+        let mut c = Tetrahedralization::with_points(b.points.clone());
+        let mut ic = Inserter::default();
+        ic.track_vertices = false;
+        build_bulk_with(&mut c, &order, &mut ic, &[], false).unwrap();
+        assert_eq!((&b.tet_v, &b.tet_adj, &b.tet_flags), (&c.tet_v, &c.tet_adj, &c.tet_flags));
     }
 
     #[test]
