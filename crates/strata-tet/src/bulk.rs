@@ -7,19 +7,25 @@
 //! tetrahedra", IJNME 117(9), 2019, doi:10.1002/nme.5987):
 //!
 //! * a tet's four vertices and its four neighbour faces are 16-byte aligned rows of two
-//!   arrays (one cache line each), its cavity stamp a `u32` of a third; the vertex and
+//!   arrays (one cache line each), its cavity mark one byte of a third; the vertex and
 //!   neighbour arrays become [`Tetrahedralization::tet_v`] and `tet_adj` as they are, so there
 //!   is no copy (and no second allocation) at the end;
-//! * the cavity search (breadth first over the cavity list, per-tet stamps) collects the
-//!   boundary faces as it goes;
+//! * the cavity search (breadth first over the cavity list) collects the boundary faces as it
+//!   goes, branch-free on the outcome of each conflict test (each tested face is written to
+//!   both the cavity list and the boundary list, one count advances); the marks it sets
+//!   (in cavity / rejected) are cleared as the new tets are linked;
+//! * the static insphere determinant is evaluated on four-wide AVX2 registers when the CPU
+//!   has them ([`avx`]; the insertion loop is compiled twice, one run-time check), with the
+//!   same value as the scalar expression, so the same signs either way;
 //! * the new tets take the cavity's slots first;
 //! * the new tets are linked through a table of directed boundary edges indexed by small local
 //!   vertex numbers (each boundary edge appears once in each direction on the closed, oriented
-//!   cavity boundary), without hashing;
+//!   cavity boundary), without hashing; the numbering is branch-free and the 16 KiB table is
+//!   emptied as it is read, so it stays in L1;
 //! * a static floating-point filter (Shewchuk's error bound, with the permanent bounded once by
 //!   the bounding box, see [`StaticBounds`]) runs in front of the semi-static filters of
 //!   [`crate::filters`] and the exact predicates;
-//! * the walk does not re-test the face it just crossed.
+//! * the walk does not re-test the face it just crossed, and starts from the last new tet.
 //!
 //! The slot arrays become the [`Tetrahedralization`] arrays at the end, in place.
 
@@ -31,12 +37,17 @@ use crate::TetError;
 use strata_predicates::orient3d_filtered;
 use strata_predicates::{insphere_sos, orient3d, Sign};
 
-const DEAD: u32 = u32::MAX;
+/// [`Kernel::marks`]: a free slot.
+const DEAD: u8 = 3;
+/// [`Kernel::marks`]: in the current cavity.
+const IN_CAV: u8 = 1;
+/// [`Kernel::marks`]: tested against the current point, not in conflict.
+const REJECTED: u8 = 2;
 
 /// Cavities with more boundary vertices than this link through the hash table of
 /// [`Inserter`] instead of the directed edge table (which has `n^2` entries).
 const MAX_LOCAL: u32 = 1 << LOCAL_BITS;
-const LOCAL_BITS: u32 = 7;
+const LOCAL_BITS: u32 = 6;
 const ETAB_LEN: usize = 1 << (2 * LOCAL_BITS);
 
 /// One face of the cavity boundary: the new tet `w` (the old tet with slot `f` replaced by the
@@ -45,12 +56,15 @@ const ETAB_LEN: usize = 1 << (2 * LOCAL_BITS);
 #[derive(Clone, Copy, Debug)]
 struct Bnd {
     w: [u32; 4],
-    loc: [u32; 4],
+    /// Local numbers of the face's vertices, in the order of [`FACE_VERTS`]`[f]`.
+    loc: [u32; 3],
     q: u32,
     f: u32,
     /// The new tet's slot.
     t: u32,
 }
+
+const BND0: Bnd = Bnd { w: [0; 4], loc: [0; 3], q: 0, f: 0, t: 0 };
 
 const EPS: f64 = f64::EPSILON * 0.5; // 2^-53, Shewchuk's epsilon
 const O3D_BOUND_A: f64 = (7.0 + 56.0 * EPS) * EPS;
@@ -119,22 +133,29 @@ fn orient_s(bounds: &StaticBounds, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: 
     }
 }
 
-/// The sign of `insphere` (strata convention) when the static filter certifies it.
+/// The sign of `insphere` (strata convention) when the static filter certifies it. With
+/// `AVX`, the determinant is [`avx::insphere_det`] (the caller runs with AVX2 enabled).
 #[inline(always)]
-fn insphere_s(
-    bounds: &StaticBounds,
-    a: &[f64; 3],
-    b: &[f64; 3],
-    c: &[f64; 3],
-    d: &[f64; 3],
-    e: &[f64; 3],
-) -> Option<Sign> {
+fn insphere_s<const AVX: bool>(bounds: &StaticBounds, pa: &Pt, pb: &Pt, pc: &Pt, pd: &Pt, e: &[f64; 3]) -> Option<Sign> {
+    let (a, b, c, d) = (&pa.c, &pb.c, &pc.c, &pd.c);
+    #[cfg(target_arch = "x86_64")]
+    let det = if AVX {
+        // SAFETY: `AVX` is true only under `Kernel::run_avx2`, which requires AVX2
+        #[allow(unsafe_code)]
+        unsafe {
+            avx::insphere_det(pa, pb, pc, pd, e)
+        }
+    } else {
+        insphere_det(a, b, c, d, e)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
     let det = insphere_det(a, b, c, d, e);
     // Shewchuk's insphere is positive inside for his positive orientation (our negative).
-    if det > bounds.isp {
-        Some(Sign::Negative)
-    } else if -det > bounds.isp {
-        Some(Sign::Positive)
+    // One (well predicted) branch on certainty; the sign itself, a coin flip in the cavity
+    // search, is a value (`det > bound` and `-det > bound` are `|det| > bound` and the sign
+    // of det; bound >= 0 and a NaN fails both).
+    if det.abs() > bounds.isp {
+        Some(std::hint::select_unpredictable(det > 0.0, Sign::Negative, Sign::Positive))
     } else {
         insphere_filter(a, b, c, d, e)
     }
@@ -248,17 +269,23 @@ struct Kernel<'a> {
     tv: Vec<[u32; 4]>,
     /// Four packed neighbour faces per tet slot (becomes [`Tetrahedralization::tet_adj`]).
     tadj: Vec<[u32; 4]>,
-    /// Cavity stamp per tet slot; [`DEAD`] for a free slot.
-    marks: Vec<u32>,
+    /// Per tet slot: 0, [`IN_CAV`] or [`REJECTED`] (during an insertion, which clears the
+    /// marks it set), or [`DEAD`] for a free slot. One byte, so that the neighbour marks read
+    /// by the cavity search (four random slots per cavity tet) hit the cache more often than
+    /// four-byte stamps did.
+    marks: Vec<u8>,
     /// Slots `0..used` of the three arrays are in use; the rest are zero pages.
     used: usize,
     free: Vec<u32>,
     cur: u32,
+    /// Scratch of [`Kernel::insert`], used as fixed-size buffers (their lengths are their
+    /// capacities): the cavity tets, the boundary faces.
+    cav: Vec<u32>,
     bnd: Vec<Bnd>,
-    /// Stamp and local number of the ghost vertex (see [`Pt`]).
-    ghost_loc: [u32; 2],
-    /// Directed boundary edges `(a, b)` at [`etab_index`]: `stamp << 32 | packed face`.
-    etab: Box<[u64; ETAB_LEN]>,
+    /// Directed boundary edges `(a, b)` at [`etab_index`]: the packed face of the new tet
+    /// that has the edge (in the boundary's orientation), [`NONE`] when empty (each insertion
+    /// empties the entries it used). 16 KiB, so it stays in the L1 cache.
+    etab: Box<[u32; ETAB_LEN]>,
 }
 
 /// `SIDES[f]`: for a new tet whose slot `f` holds the new point, its three other faces `j`
@@ -339,16 +366,10 @@ impl Kernel<'_> {
         self.tadj[u as usize][g] = pack(t, f);
     }
 
+    /// A new stamp for the local numbering of [`Pt`].
     fn new_mark(&mut self) -> u32 {
         if self.cur >= u32::MAX - 4 {
-            for m in self.marks[..self.used].iter_mut() {
-                if *m != DEAD {
-                    *m = 0;
-                }
-            }
             self.pts.iter_mut().for_each(|x| x.stamp = 0);
-            self.ghost_loc = [0, 0];
-            self.etab.iter_mut().for_each(|x| *x = 0);
             self.cur = 0;
         }
         self.cur += 1;
@@ -405,6 +426,7 @@ impl Kernel<'_> {
 
     /// Visibility walk from `start` (the random start face of [`crate::delaunay`]); the face
     /// through which a tet was entered is not tested again (`p` lies strictly on its inner side).
+    #[inline(always)]
     fn locate(&self, p: &[f64; 3], start: u32, rng: &mut SplitMix) -> Result<(Location, usize), TetError> {
         let mut t = start;
         if self.marks[t as usize] == DEAD {
@@ -449,27 +471,41 @@ impl Kernel<'_> {
         Err(TetError::BudgetExceeded { stage: "point location walk" })
     }
 
-    fn insert(&mut self, pi: u32, t0: u32, ins: &mut Inserter) -> Result<(), TetError> {
-        let in_cav = self.new_mark();
-        let rejected = self.new_mark();
+    #[inline(always)]
+    fn insert<const AVX: bool>(&mut self, pi: u32, t0: u32, ins: &mut Inserter) -> Result<(), TetError> {
+        let stamp = self.new_mark();
+        let (in_cav, rejected) = (IN_CAV, REJECTED);
+        // the cavity list and the boundary faces are written branch-free: each tested face
+        // is stored in both, and only one of the two counts moves on (whether a neighbour
+        // conflicts is a coin flip, the branch on it was the most mispredicted one)
+        let mut cav = std::mem::take(&mut self.cav);
         let mut bnd = std::mem::take(&mut self.bnd);
-        bnd.clear();
-        let cavity = &mut ins.cavity;
-        cavity.clear();
+        if cav.is_empty() || bnd.is_empty() {
+            // (only after an error return left them taken)
+            cav.resize(256, 0);
+            bnd.resize(256, BND0);
+        }
+        let (mut ncav, mut nb) = (1, 0);
         {
             // local slices: the compiler keeps their bases in registers across the stores
             let p = self.pts[pi as usize].c;
             let geo = Geo { pts: &self.pts, bounds: self.bounds, sos: self.sos };
             let tv: &[[u32; 4]] = &self.tv;
             let tadj: &[[u32; 4]] = &self.tadj;
-            let marks: &mut [u32] = &mut self.marks;
+            let marks: &mut [u8] = &mut self.marks;
             marks[t0 as usize] = in_cav;
-            cavity.push(t0);
+            cav[0] = t0;
             // breadth-first search (the cavity list is the queue) of the conflict zone; a face to a non-conflicting tet is a
             // face of the cavity boundary (each is met exactly once, from its cavity side)
             let mut next = 0;
-            while let Some(&t) = cavity.get(next) {
+            while next < ncav {
+                let t = cav[next];
                 next += 1;
+                // room for the at most four entries this tet adds
+                if ncav + 4 > cav.len() || nb + 4 > bnd.len() {
+                    cav.resize(2 * cav.len(), 0);
+                    bnd.resize(2 * bnd.len(), BND0);
+                }
                 let (v, adj) = (tv[t as usize], tadj[t as usize]);
                 // the four neighbour stamps are loaded up front: independent misses overlap
                 let mus = adj.map(|q| marks[ptet(q) as usize]);
@@ -484,22 +520,27 @@ impl Kernel<'_> {
                     let f = todo.trailing_zeros() as usize & 3;
                     todo &= todo - 1;
                     let q = adj[f];
-                    let mu = mus[f];
                     let u = ptet(q) as usize;
-                    if mu != rejected {
-                        if geo.in_conflict(tv, tadj, u, &p, pi) {
-                            marks[u] = in_cav;
-                            cavity.push(u as u32);
-                            continue;
-                        }
-                        marks[u] = rejected;
-                    }
-                    let mut w = v;
-                    w[f] = pi;
-                    bnd.push(Bnd { w, loc: [0; 4], q, f: f as u32, t: NONE });
+                    let c = mus[f] != rejected && geo.in_conflict::<AVX>(tv, tadj, u, &p, pi);
+                    // opaque, or the compiler threads the paths of the test to two copies of
+                    // the code below, i.e. branches on the coin flip again
+                    let c = std::hint::black_box(c);
+                    marks[u] = std::hint::select_unpredictable(c, in_cav, rejected);
+                    cav[ncav] = u as u32;
+                    ncav += c as usize;
+                    // v with pi in slot f, by selects: a store into slot f of a copy and the
+                    // reload of the whole row stalled on store forwarding
+                    let w: [u32; 4] = std::array::from_fn(|k| if k == f { pi } else { v[k] });
+                    // (loc and t are written by the linking below)
+                    let b = &mut bnd[nb];
+                    (b.w, b.q, b.f) = (w, q, f as u32);
+                    nb += !c as usize;
                 }
             }
         }
+        let cavity = &cav[..ncav];
+        let bnd_all = &mut bnd;
+        let bnd = &mut bnd_all[..nb];
         ins.num_cavity_tets += cavity.len() as u64;
         // the new tets, in the cavity's slots first, then the free ones, then new slots (grown
         // here, so that the loops below work on plain slices whose bases stay in registers)
@@ -508,35 +549,39 @@ impl Kernel<'_> {
         if grow > 0 {
             self.grow_to(first_new + grow)?;
         }
-        let Kernel { pts, tv, tadj, marks, free, ghost_loc, etab, .. } = self;
-        let (tv, tadj, marks, pts): (&mut [[u32; 4]], &mut [[u32; 4]], &mut [u32], &mut [Pt]) = (tv, tadj, marks, pts);
-        let etab: &mut [u64; ETAB_LEN] = etab;
+        let Kernel { pts, tv, tadj, marks, free, etab, .. } = self;
+        let (tv, tadj, marks, pts): (&mut [[u32; 4]], &mut [[u32; 4]], &mut [u8], &mut [Pt]) = (tv, tadj, marks, pts);
+        let etab: &mut [u32; ETAB_LEN] = etab;
         // number the boundary vertices and enter each new tet's three directed boundary edges
-        // in the table
+        // in the table. The loop is branch-free but for the slot choice: a vertex met for the
+        // first time in this cavity gets the next local number by selects, and a directed
+        // edge entered twice (an open cavity boundary, an internal error) is accumulated in
+        // `dup` and reported after the loop.
         let mut nloc = 0u32;
         let mut next_new = first_new as u32;
-        let stamp = (in_cav as u64) << 32;
         let mut small = true;
+        // faces whose edges are in the table (all of them while `small`)
+        let mut entered = 0;
+        let mut dup = false;
+        let ghost = pts.len() - 1;
         for (k, b) in bnd.iter_mut().enumerate() {
             let f = b.f as usize;
-            for &kk in &FACE_VERTS[f] {
-                let x = b.w[kk];
-                let (st, loc) = if x == GHOST {
-                    let [gs, gl] = &mut *ghost_loc;
-                    (gs, gl)
-                } else {
-                    let q = &mut pts[x as usize];
-                    (&mut q.stamp, &mut q.loc)
-                };
-                if *st != in_cav {
-                    *st = in_cav;
-                    *loc = nloc;
-                    nloc += 1;
-                }
-                b.loc[kk] = *loc;
+            let fv = FACE_VERTS[f];
+            // (in registers, then stored whole: reloading the row after three narrow
+            // stores stalled on store forwarding)
+            let mut l = [0u32; 3];
+            for (i, &kk) in fv.iter().enumerate() {
+                // the ghost vertex has the last row of `pts`
+                let q = &mut pts[(b.w[kk] as usize).min(ghost)];
+                let fresh = q.stamp != stamp;
+                // a select, not a branch: whether a vertex is met for the first time is
+                // unpredictable (a third of the time)
+                l[i] = std::hint::select_unpredictable(fresh, nloc, q.loc);
+                nloc += fresh as u32;
+                q.stamp = stamp;
+                q.loc = l[i];
             }
-            let mut adj = [NONE; 4];
-            adj[f] = b.q;
+            b.loc = l;
             let nt = if let Some(&t) = cavity.get(k) {
                 t
             } else if let Some(t) = free.pop() {
@@ -545,19 +590,34 @@ impl Kernel<'_> {
                 next_new += 1;
                 next_new - 1
             };
-            tv[nt as usize] = b.w;
-            tadj[nt as usize] = adj;
+            // clear the marks of the search: the new tet's slot (a cavity tet, a free one, or
+            // a new one, zero already) and the outer tet (rejected)
             marks[nt as usize] = 0;
+            marks[ptet(b.q) as usize] = 0;
+            tv[nt as usize] = b.w;
             b.t = nt;
             tadj[ptet(b.q) as usize][pface(b.q)] = pack(nt, f);
             small &= nloc <= MAX_LOCAL;
             if small {
-                for &(j, a, c) in &SIDES[f] {
-                    let e = &mut etab[etab_index(b.loc[a], b.loc[c])];
-                    if *e >> 32 == in_cav as u64 {
-                        return Err(TetError::Internal("cavity boundary is not a closed surface"));
-                    }
-                    *e = stamp | pack(nt, j) as u64;
+                // the edge (fv[i], fv[i + 1]) of the boundary face lies on the new tet's face
+                // opposite fv[i + 2]
+                for i in 0..3 {
+                    let e = &mut etab[etab_index(l[i], l[(i + 1) % 3])];
+                    dup |= *e != NONE;
+                    *e = pack(nt, fv[(i + 2) % 3]);
+                }
+                entered = k + 1;
+            }
+        }
+        if dup {
+            return Err(TetError::Internal("cavity boundary is not a closed surface"));
+        }
+        if !small {
+            // empty the entries made before the boundary outgrew the table
+            for b in &bnd[..entered] {
+                let l = b.loc;
+                for i in 0..3 {
+                    etab[etab_index(l[i], l[(i + 1) % 3])] = NONE;
                 }
             }
         }
@@ -567,18 +627,31 @@ impl Kernel<'_> {
         }
         if small {
             // each directed edge (a, b) meets its reverse (b, a): the neighbour across the face
+            // (and empties the entry)
+            let mut open = false;
             for b in bnd.iter() {
+                let f = b.f as usize;
+                let fv = FACE_VERTS[f];
+                let l = b.loc;
                 let row = &mut tadj[b.t as usize];
-                for &(j, a, c) in &SIDES[b.f as usize] {
-                    let e = etab[etab_index(b.loc[c], b.loc[a])];
-                    if e >> 32 != in_cav as u64 {
-                        return Err(TetError::Internal("cavity boundary is not a closed surface"));
-                    }
-                    row[j] = e as u32;
+                row[f] = b.q;
+                for i in 0..3 {
+                    let e = std::mem::replace(&mut etab[etab_index(l[(i + 1) % 3], l[i])], NONE);
+                    open |= e == NONE;
+                    row[fv[(i + 2) % 3]] = e;
                 }
+            }
+            if open {
+                return Err(TetError::Internal("cavity boundary is not a closed surface"));
             }
         } else {
             ins.edge_map.clear(bnd.len() * 3 / 2 + 8);
+            for b in bnd.iter() {
+                let nt = b.t;
+                let row = &mut tadj[nt as usize];
+                *row = [NONE; 4];
+                row[b.f as usize] = b.q;
+            }
             for b in bnd.iter() {
                 let nt = b.t;
                 for &(j, a, c) in &SIDES[b.f as usize] {
@@ -598,8 +671,100 @@ impl Kernel<'_> {
         if let Some(b) = bnd.last() {
             ins.hint = b.t;
         }
-        self.bnd = bnd;
+        self.bnd = std::mem::take(bnd_all);
+        self.cav = cav;
         Ok(())
+    }
+}
+
+impl Kernel<'_> {
+    /// Inserts the points of `order` but `first` (the initial simplex).
+    #[inline(always)]
+    fn run<const AVX: bool>(&mut self, order: &[u32], first: [u32; 4], ins: &mut Inserter) -> Result<(), TetError> {
+        for &pi in order {
+            if first.contains(&pi) {
+                continue;
+            }
+            let p = self.pts[pi as usize].c;
+            let (loc, steps) = self.locate(&p, ins.hint, &mut ins.rng)?;
+            ins.num_walk_steps += steps as u64;
+            match loc {
+                Location::Vertex(v) => {
+                    let (a, b) = if v < pi { (v, pi) } else { (pi, v) };
+                    return Err(TetError::DuplicatePoint { a, b });
+                }
+                Location::Tet(t) => self.insert::<AVX>(pi, t, ins)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Kernel::run`] compiled with AVX2, with the insphere determinant of [`avx`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(unsafe_code)]
+    unsafe fn run_avx2(&mut self, order: &[u32], first: [u32; 4], ins: &mut Inserter) -> Result<(), TetError> {
+        self.run::<true>(order, first, ins)
+    }
+}
+
+/// The insphere determinant on four-wide AVX registers: a measured hot spot (100k random
+/// points: the kernel's instructions -24 % against the paired SSE2 [`insphere_det`]), hence
+/// the one `unsafe` module of the crate (target-feature code behind a run-time check).
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx {
+    use super::Pt;
+    use std::arch::x86_64::*;
+
+    /// The stage-A insphere determinant of [`super::insphere_det_scalar`], the same value
+    /// (bit for bit but for the sign of a zero, which the filter's `|det| > bound` test does
+    /// not see): the four points are the lanes (a, b, c, d) of one register per axis, and
+    /// every lane computes one of the four terms of each step, with the same IEEE operation on
+    /// the same operands as the scalar expression (`x + (-y)` is `x - y`, `v - u` is
+    /// `-(u - v)` up to the sign of a zero, and products commute exactly).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(super) unsafe fn insphere_det(a: &Pt, b: &Pt, c: &Pt, d: &Pt, e: &[f64; 3]) -> f64 {
+        // SAFETY: `Pt` is 32 bytes, 32-byte aligned, its first three f64 the coordinates (repr(C));
+        // the fourth lane reads `stamp` and `loc`, which only end up in a discarded lane
+        let ld = |p: &Pt| unsafe { _mm256_load_pd(p as *const Pt as *const f64) };
+        let (ra, rb, rc, rd) = (ld(a), ld(b), ld(c), ld(d));
+        // transpose: (x, y, z) of a, b, c, d
+        let t0 = _mm256_unpacklo_pd(ra, rb); // ax bx az bz
+        let t1 = _mm256_unpackhi_pd(ra, rb); // ay by aw bw
+        let t2 = _mm256_unpacklo_pd(rc, rd); // cx dx cz dz
+        let t3 = _mm256_unpackhi_pd(rc, rd); // cy dy cw dw
+        let x = _mm256_sub_pd(_mm256_permute2f128_pd::<0x20>(t0, t2), _mm256_set1_pd(e[0]));
+        let y = _mm256_sub_pd(_mm256_permute2f128_pd::<0x20>(t1, t3), _mm256_set1_pd(e[1]));
+        let z = _mm256_sub_pd(_mm256_permute2f128_pd::<0x31>(t0, t2), _mm256_set1_pd(e[2]));
+        // rotations of the lanes: r1 (b, c, d, a), r2 (c, d, a, b), r3 (d, a, b, c)
+        let r1 = |v: __m256d| _mm256_permute4x64_pd::<0b00_11_10_01>(v);
+        let r2 = |v: __m256d| _mm256_permute2f128_pd::<0x01>(v, v);
+        let r3 = |v: __m256d| _mm256_permute4x64_pd::<0b10_01_00_11>(v);
+        // (ab, bc, cd, da) and (ac, bd, -ac, -bd)
+        let m1 = _mm256_sub_pd(_mm256_mul_pd(x, r1(y)), _mm256_mul_pd(r1(x), y));
+        let m2 = _mm256_sub_pd(_mm256_mul_pd(x, r2(y)), _mm256_mul_pd(r2(x), y));
+        // (abc, bcd, cda, dab): e.g. abc = (aez bc - bez ac) + cez ab
+        let t = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(z, r1(m1)), _mm256_mul_pd(r1(z), r2(m2))),
+            _mm256_mul_pd(r2(z), m1),
+        );
+        // (alift, blift, clift, dlift)
+        let l = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, x), _mm256_mul_pd(y, y)), _mm256_mul_pd(z, z));
+        // (dlift abc, alift bcd, blift cda, clift dab)
+        let p = _mm256_mul_pd(r3(l), t);
+        let lo = _mm256_castpd256_pd128(p);
+        let hi = _mm256_extractf128_pd::<1>(p);
+        // (dlift abc - clift dab, blift cda - alift bcd)
+        let w = _mm_sub_pd(_mm_unpacklo_pd(lo, hi), _mm_shuffle_pd::<0b11>(hi, lo));
+        _mm_cvtsd_f64(_mm_add_sd(w, _mm_unpackhi_pd(w, w)))
     }
 }
 
@@ -626,9 +791,10 @@ impl Geo<'_> {
     }
 
     #[inline(always)]
-    fn finite_conflict(&self, v: &[u32; 4], p: &[f64; 3], pi: u32) -> bool {
-        let q = |i: usize| &self.pts[v[i] as usize].c;
-        let s = match insphere_s(&self.bounds, q(0), q(1), q(2), q(3), p) {
+    fn finite_conflict<const AVX: bool>(&self, v: &[u32; 4], p: &[f64; 3], pi: u32) -> bool {
+        let r = |i: usize| &self.pts[v[i] as usize];
+        let q = |i: usize| &r(i).c;
+        let s = match insphere_s::<AVX>(&self.bounds, r(0), r(1), r(2), r(3), p) {
             Some(s) => s,
             None => {
                 let id = |x: u32| if self.sos.is_empty() { x } else { self.sos[x as usize] };
@@ -641,14 +807,14 @@ impl Geo<'_> {
     /// True when tet `t` conflicts with `p`: inside its perturbed circumsphere (finite tet),
     /// or beyond / on the circle of its finite face (ghost tet), as in [`crate::delaunay`].
     #[inline(always)]
-    fn in_conflict(&self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
+    fn in_conflict<const AVX: bool>(&self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
         let v = &tv[t];
         // the kernel keeps the ghost vertex in slot 3 (the initial ghosts have it there and a
         // new tet keeps the slots of its old one), the others are tested for totality
         let g = if v[3] == GHOST {
             3
         } else if v[0].max(v[1]).max(v[2]) != GHOST {
-            return self.finite_conflict(v, p, pi);
+            return self.finite_conflict::<AVX>(v, p, pi);
         } else if v[0] == GHOST {
             0
         } else if v[1] == GHOST {
@@ -661,7 +827,7 @@ impl Geo<'_> {
             Sign::Negative => false,
             Sign::Zero => {
                 let u = ptet(tadj[t][g]);
-                self.finite_conflict(&tv[u as usize], p, pi)
+                self.finite_conflict::<AVX>(&tv[u as usize], p, pi)
             }
         }
     }
@@ -680,47 +846,56 @@ pub(crate) fn build_bulk(
     ins: &mut Inserter,
     rename: &[u32],
 ) -> Result<(), TetError> {
+    build_bulk_with(tds, order, ins, rename, true)
+}
+
+/// [`build_bulk`], with the AVX2 code only when `allow_avx` (and the CPU has it); without, the
+/// portable code (the same output: tested).
+fn build_bulk_with(
+    tds: &mut Tetrahedralization,
+    order: &[u32],
+    ins: &mut Inserter,
+    rename: &[u32],
+    allow_avx: bool,
+) -> Result<(), TetError> {
     let first = crate::delaunay::initial_simplex(&tds.points, order)?;
     // tds.points stays as it is (a copy back at the end cost more than the memory it saves)
     let bounds = StaticBounds::new(&tds.points);
-    let pts: Vec<Pt> = tds.points.iter().map(|&c| Pt { c, stamp: 0, loc: 0 }).collect();
+    // one more row for the ghost vertex's stamp and local number (its coordinates unused)
+    let pts: Vec<Pt> =
+        tds.points.iter().chain(std::iter::once(&[0.0; 3])).map(|&c| Pt { c, stamp: 0, loc: 0 }).collect();
     // 6.5 tets per point are expected (Delaunay of random points); the arrays are allocated
     // zeroed, i.e. as untouched pages, which become resident as the slots are used
     let cap = 7 * order.len() + 16;
+    let tv = vec![[0u32; 4]; cap];
+    let tadj = vec![[0u32; 4]; cap];
+    let marks = vec![0u8; cap];
     let mut k = Kernel {
         pts,
         sos: &tds.sos_ids,
         bounds,
-        tv: vec![[0; 4]; cap],
-        tadj: vec![[0; 4]; cap],
-        marks: vec![0; cap],
+        tv,
+        tadj,
+        marks,
         used: 0,
         free: Vec::new(),
         cur: 0,
-        bnd: Vec::new(),
-        ghost_loc: [0, 0],
-        etab: Box::new([0; ETAB_LEN]),
+        cav: vec![0; 256],
+        bnd: vec![BND0; 256],
+        etab: Box::new([NONE; ETAB_LEN]),
     };
-    let result = (|| {
-        let t0 = k.init_first(first)?;
+    let result = k.init_first(first).and_then(|t0| {
         ins.hint = t0;
-        for &pi in order {
-            if first.contains(&pi) {
-                continue;
-            }
-            let p = k.pts[pi as usize].c;
-            let (loc, steps) = k.locate(&p, ins.hint, &mut ins.rng)?;
-            ins.num_walk_steps += steps as u64;
-            match loc {
-                Location::Vertex(v) => {
-                    let (a, b) = if v < pi { (v, pi) } else { (pi, v) };
-                    return Err(TetError::DuplicatePoint { a, b });
-                }
-                Location::Tet(t) => k.insert(pi, t, ins)?,
-            }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = allow_avx;
+        #[cfg(target_arch = "x86_64")]
+        if allow_avx && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2
+            #[allow(unsafe_code)]
+            return unsafe { k.run_avx2(order, first, ins) };
         }
-        Ok(())
-    })();
+        k.run::<false>(order, first, ins)
+    });
     let Kernel { mut tv, mut tadj, mut marks, free, pts, used, .. } = k;
     tv.truncate(used);
     tadj.truncate(used);
@@ -731,7 +906,7 @@ pub(crate) fn build_bulk(
     let mut flags = vec![0u8; n];
     // by kernel ids first (they follow the insertion order, as the slots roughly do, so these
     // accesses are local), renamed per vertex after
-    let mut vertex_tet = vec![NONE; pts.len()];
+    let mut vertex_tet = vec![NONE; tds.points.len()];
     for t in (0..n).rev() {
         let v = &mut tv[t];
         if marks[t] == DEAD {
@@ -756,7 +931,7 @@ pub(crate) fn build_bulk(
     }
     drop(marks);
     if !rename.is_empty() {
-        let mut renamed = vec![NONE; pts.len()];
+        let mut renamed = vec![NONE; tds.points.len()];
         for (x, &t) in vertex_tet.iter().enumerate() {
             // the highest slot (NONE lowest), should `rename` not be one to one
             let e = &mut renamed[rename[x] as usize];
@@ -817,6 +992,12 @@ mod tests {
         b.rebuild_vertex_tet();
         assert_eq!(vt, b.vertex_tet);
         b.check(true).unwrap();
+        // the portable code (no AVX2) builds the same arrays, slot for slot
+        let mut c = Tetrahedralization::with_points(b.points.clone());
+        let mut ic = Inserter::default();
+        ic.track_vertices = false;
+        build_bulk_with(&mut c, &order, &mut ic, &[], false).unwrap();
+        assert_eq!((&b.tet_v, &b.tet_adj, &b.tet_flags), (&c.tet_v, &c.tet_adj, &c.tet_flags));
     }
 
     #[test]
@@ -880,7 +1061,8 @@ mod tests {
         both(sph);
     }
     #[test]
-    fn paired_insphere_is_bitwise_the_scalar_one() {
+    #[allow(unsafe_code)]
+    fn paired_and_avx_insphere_are_bitwise_the_scalar_one() {
         let mut r = SplitMix(9);
         for k in 0..200_000 {
             let scale = [1.0, 1e-7, 1e9, 3.0e-3][k % 4];
@@ -893,6 +1075,16 @@ mod tests {
             let a = insphere_det(&q[0], &q[1], &q[2], &q[3], &q[4]);
             let b = insphere_det_scalar(&q[0], &q[1], &q[2], &q[3], &q[4]);
             assert_eq!(a.to_bits(), b.to_bits(), "{q:?}");
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // junk in the scratch lane must not matter
+                let pt = |c: [f64; 3]| Pt { c, stamp: u32::MAX - k as u32, loc: 0x7ff8_0000 };
+                let (pa, pb, pc, pd) = (pt(q[0]), pt(q[1]), pt(q[2]), pt(q[3]));
+                // SAFETY: the CPU has AVX2
+                let v = unsafe { avx::insphere_det(&pa, &pb, &pc, &pd, &q[4]) };
+                // the same value; a zero may have the other sign
+                assert!(v.to_bits() == b.to_bits() || (v == 0.0 && b == 0.0), "{q:?}: {v} {b}");
+            }
         }
     }
 }
