@@ -6,8 +6,12 @@
 //! them yet) (wall vertices mapped to their node, other
 //! vertices after the nodes). Each front face gets the box of its *swept volume* (old face ∪
 //! new face, inflated by the proximity radius of its nodes), the boundary triangles their own
-//! box, in one strata-spatial [`Bvh`] refitted before every check. One self-overlap traversal
-//! yields every candidate pair; the exact narrow phase then runs, each test stopping the
+//! box, in one strata-spatial [`Bvh`] refitted before every check. The candidate pairs are
+//! the pairs of overlapping boxes. Pairs of triangles sharing a vertex always overlap and are
+//! about six per face: they are fixed by the topology and read from lists built once (the
+//! pairs sharing an edge for the triangle–triangle test, per node the triangles next to its
+//! owner face for the node tests); the self-overlap traversal of the tree only passes on the
+//! pairs sharing no vertex. The exact narrow phase then runs, each test stopping the
 //! offending moving nodes:
 //!
 //! 1. exact triangle–triangle intersection between new faces (one of them moving) and between
@@ -67,6 +71,20 @@ pub struct IntersectionChecker {
     own_box: Vec<Aabb>,
     face_moves: Vec<bool>,
     pairs: Vec<(u32, u32)>,
+    /// The pairs of triangles sharing a vertex are fixed (the topology never changes) and
+    /// their boxes always overlap (they share a point), so the tree would report every one of
+    /// them at every check, about six per face. They are tested from these lists instead and
+    /// the tree only yields the pairs that share no vertex:
+    ///
+    /// * `edge_pairs`: every unordered pair (front face, triangle) sharing two or more
+    ///   vertices (internal ids, once each), with the shared count: the only adjacent pairs
+    ///   the triangle–triangle test looks at (one shared vertex is exempt);
+    /// * per node `i`, `cand[cand_start[i]..cand_start[i + 1]]`: the triangles sharing a vertex
+    ///   with the node's owner face but not containing `i`, i.e. the owner's adjacent pairs
+    ///   whose node tests can run at all (a triangle containing the node is skipped by them).
+    edge_pairs: Vec<(u32, u32, u8)>,
+    cand_start: Vec<u32>,
+    cand: Vec<u32>,
 }
 
 /// A moving node with its segment, as its owner face's node tests read it.
@@ -185,6 +203,68 @@ fn morton_order(points: &[[f64; 3]], tris: &[[u32; 3]], nf: usize) -> Vec<u32> {
     keyed.into_iter().map(|(_, _, i)| i).collect()
 }
 
+/// The fixed adjacent pairs of the checker (see [`IntersectionChecker`]'s `edge_pairs` and
+/// `cand`) for the triangles `tris` (front faces `0..nf` first), the points `0..num_points`
+/// and the owner face of each node (`u32::MAX` for none).
+#[allow(clippy::type_complexity)]
+fn adjacent_pairs(
+    tris: &[[u32; 3]],
+    nf: usize,
+    num_points: usize,
+    owner: &[u32],
+) -> (Vec<(u32, u32, u8)>, Vec<u32>, Vec<u32>) {
+    let mut deg = vec![0u32; num_points + 1];
+    for t in tris {
+        for &v in t {
+            deg[v as usize + 1] += 1;
+        }
+    }
+    for k in 0..num_points {
+        deg[k + 1] += deg[k];
+    }
+    let mut fill = deg.clone();
+    let mut inc = vec![0u32; deg[num_points] as usize];
+    for (k, t) in tris.iter().enumerate() {
+        for &v in t {
+            inc[fill[v as usize] as usize] = k as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    // the triangles other than f sharing a vertex with f, ascending
+    let adjacent = |f: usize, row: &mut Vec<u32>| {
+        row.clear();
+        for &v in &tris[f] {
+            let v = v as usize;
+            row.extend(inc[deg[v] as usize..deg[v + 1] as usize].iter().filter(|&&g| g as usize != f));
+        }
+        row.sort_unstable();
+        row.dedup();
+    };
+    let mut row: Vec<u32> = Vec::new();
+    let mut edge_pairs = Vec::new();
+    for f in 0..nf {
+        adjacent(f, &mut row);
+        for &g in &row {
+            let tg = tris[g as usize];
+            let shared = tris[f].iter().filter(|v| tg.contains(v)).count();
+            if shared >= 2 && (g as usize >= nf || g as usize > f) {
+                edge_pairs.push((f as u32, g, shared as u8));
+            }
+        }
+    }
+    let mut cand_start = Vec::with_capacity(owner.len() + 1);
+    let mut cand = Vec::new();
+    for (i, &f) in owner.iter().enumerate() {
+        cand_start.push(cand.len() as u32);
+        if (f as usize) < nf {
+            adjacent(f as usize, &mut row);
+            cand.extend(row.iter().filter(|&&g| !tris[g as usize].contains(&(i as u32))));
+        }
+    }
+    cand_start.push(cand.len() as u32);
+    (edge_pairs, cand_start, cand)
+}
+
 impl IntersectionChecker {
     /// Sets up the checker for a front and the non-wall boundary of `surface` (symmetry planes
     /// included: nodes on them stop, so nothing may cross them).
@@ -224,10 +304,11 @@ impl IntersectionChecker {
         for (k, &t) in order.iter().enumerate() {
             new_id[t as usize] = k as u32;
         }
-        let owner =
+        let owner: Vec<u32> =
             (0..nn).map(|i| front.node_faces.row(i).first().map_or(u32::MAX, |&f| new_id[f as usize])).collect();
         let boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&tri_of(&points, *t))).collect();
         let bvh = Bvh::build(&boxes).ok();
+        let (edge_pairs, cand_start, cand) = adjacent_pairs(&tris, nf, points.len(), &owner);
         Self {
             num_nodes: nn,
             num_front_faces: front.num_faces(),
@@ -247,6 +328,9 @@ impl IntersectionChecker {
             own_box: Vec::new(),
             face_moves: Vec::new(),
             pairs: Vec::new(),
+            edge_pairs,
+            cand_start,
+            cand,
         }
     }
 
@@ -322,11 +406,16 @@ impl IntersectionChecker {
         let face_moves = &self.face_moves;
         let pairs = &mut self.pairs;
         pairs.clear();
+        let tris = &self.tris;
         bvh.for_each_overlapping_pair(|a, b| {
             let am = (a as usize) < nf && face_moves[a as usize];
             let bm = (b as usize) < nf && face_moves[b as usize];
             if am || bm {
-                pairs.push((a, b));
+                // pairs sharing a vertex come from the adjacency lists
+                let (ta, tb) = (tris[a as usize], tris[b as usize]);
+                if !ta.iter().any(|v| tb.contains(v)) {
+                    pairs.push((a, b));
+                }
             }
         });
         self.flag.clear();
@@ -337,53 +426,55 @@ impl IntersectionChecker {
         let raise = |i: usize, v: u8| {
             flag[i].fetch_max(v, Ordering::Relaxed);
         };
-        // node tests of face f's owned moving nodes against face g
+        // the node tests of the moving node `o` against triangle g (not containing it)
+        let node_test = |o: &Owned, g: usize| {
+            let i = o.node as usize;
+            let tg = tris[g];
+            let (new_box, old_box) = (&new_boxes[g], &old_boxes[g]);
+            let fl = flag[i].load(Ordering::Relaxed);
+            if fl == 2 {
+                return;
+            }
+            let (x, y, r, seg_box) = (o.x, o.y, o.r, o.seg);
+            if !o.seg_r.overlaps(new_box) && !seg_box.overlaps(old_box) {
+                return;
+            }
+            let new_g = tri_of(pts, tg);
+            let old_g = tri_of(old, tg);
+            // box prefilters (closed boxes: exact, never reject a real contact)
+            if (seg_box.overlaps(new_box) && segment_intersects_triangle(&x, &y, &new_g[0], &new_g[1], &new_g[2]))
+                || (seg_box.overlaps(old_box) && segment_intersects_triangle(&x, &y, &old_g[0], &old_g[1], &old_g[2]))
+            {
+                raise(i, 2);
+                return;
+            }
+            if r > 0.0 && fl == 0 && new_box.distance_squared(&y) <= r * r {
+                let q = closest_point_on_triangle(&y, &new_g);
+                let d = sub(q, y);
+                if dot(d, d) <= r * r && approaching(front, i, g < nf, tg, &new_g, &x, &y) {
+                    raise(i, 1);
+                }
+            }
+        };
+        // node tests of face f's owned moving nodes against triangle g
         let node_tests = |f: usize, g: usize| {
             if f >= nf || own_start[f] == own_start[f + 1] {
                 return;
             }
             let tg = tris[g];
-            let (new_box, old_box) = (&new_boxes[g], &old_boxes[g]);
             for o in &own[own_start[f] as usize..own_start[f + 1] as usize] {
-                let (n, i) = (o.node, o.node as usize);
-                if tg.contains(&n) {
-                    continue;
-                }
-                let fl = flag[i].load(Ordering::Relaxed);
-                if fl == 2 {
-                    continue;
-                }
-                let (x, y, r, seg_box) = (o.x, o.y, o.r, o.seg);
-                if !o.seg_r.overlaps(new_box) && !seg_box.overlaps(old_box) {
-                    continue;
-                }
-                let new_g = tri_of(pts, tg);
-                let old_g = tri_of(old, tg);
-                // box prefilters (closed boxes: exact, never reject a real contact)
-                if (seg_box.overlaps(new_box) && segment_intersects_triangle(&x, &y, &new_g[0], &new_g[1], &new_g[2]))
-                    || (seg_box.overlaps(old_box)
-                        && segment_intersects_triangle(&x, &y, &old_g[0], &old_g[1], &old_g[2]))
-                {
-                    raise(i, 2);
-                    continue;
-                }
-                if r > 0.0 && fl == 0 && new_box.distance_squared(&y) <= r * r {
-                    let q = closest_point_on_triangle(&y, &new_g);
-                    let d = sub(q, y);
-                    if dot(d, d) <= r * r && approaching(front, i, g < nf, tg, &new_g, &x, &y) {
-                        raise(i, 1);
-                    }
+                if !tg.contains(&o.node) {
+                    node_test(o, g);
                 }
             }
         };
-        let pair_test = |a: usize, b: usize| {
-            let am = a < nf && face_moves[a];
-            let bm = b < nf && face_moves[b];
+        // a moved pair sharing an edge (or more) meets improperly: stop the moving nodes of
+        // its moving faces
+        let tri_tri = |a: usize, b: usize, shared: usize| {
             let (ta, tb) = (tris[a], tris[b]);
-            let shared = ta.iter().filter(|v| tb.contains(v)).count();
-            if shared != 1 && new_boxes[a].overlaps(&new_boxes[b]) && triangles_meet_improperly(pts, ta, tb, shared) {
-                for (f, fm) in [(a, am), (b, bm)] {
-                    if fm {
+            if new_boxes[a].overlaps(&new_boxes[b]) && triangles_meet_improperly(pts, ta, tb, shared) {
+                for f in [a, b] {
+                    if f < nf && face_moves[f] {
                         for &n in &tris[f] {
                             if moving[n as usize] {
                                 raise(n as usize, 2);
@@ -392,6 +483,10 @@ impl IntersectionChecker {
                     }
                 }
             }
+        };
+        // a pair from the tree (sharing no vertex)
+        let pair_test = |a: usize, b: usize| {
+            tri_tri(a, b, 0);
             // conservative box prefilter (closed boxes), then the exact tests
             // a node test of g needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, and
             // seg ⊂ seg_r ⊂ own_box: both imply that `own_box` meets the union of g's boxes
@@ -402,6 +497,24 @@ impl IntersectionChecker {
                 node_tests(b, a);
             }
         };
+        // The adjacent pairs, from the fixed lists: the same tests as for the tree's pairs.
+        self.edge_pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
+            for &(a, b, shared) in chunk {
+                let (a, b) = (a as usize, b as usize);
+                if face_moves[a] || (b < nf && face_moves[b]) {
+                    tri_tri(a, b, shared as usize);
+                }
+            }
+        });
+        let (cand_start, cand) = (&self.cand_start, &self.cand);
+        own.par_chunks(PAIR_CHUNK / 8).for_each(|chunk| {
+            for o in chunk {
+                let i = o.node as usize;
+                for &g in &cand[cand_start[i] as usize..cand_start[i + 1] as usize] {
+                    node_test(o, g as usize);
+                }
+            }
+        });
         self.pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
             for &(a, b) in chunk {
                 pair_test(a as usize, b as usize);
@@ -463,5 +576,139 @@ mod tests {
             }
         }
         assert!(cases > 10, "{cases}");
+    }
+
+    /// Reference semantics of [`IntersectionChecker::check_layer`], by brute force over every
+    /// pair: triangle–triangle on every pair with a moving front face not sharing exactly one
+    /// vertex (new boxes overlapping), and the node tests of every moving node against every
+    /// triangle not containing it. The checker must give exactly these flags.
+    fn brute_force(c: &IntersectionChecker, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> Vec<u8> {
+        let nn = c.num_nodes;
+        let nf = c.num_front_faces;
+        let mut pts = c.old_points.clone();
+        pts[..nn].copy_from_slice(&img[..nn]);
+        let old = &c.old_points;
+        let tris = &c.tris;
+        let mut flag = vec![0u8; nn];
+        let fm = |f: usize| f < nf && tris[f].iter().any(|&n| moving[n as usize]);
+        for a in 0..tris.len() {
+            for b in a + 1..tris.len() {
+                if !fm(a) && !fm(b) {
+                    continue;
+                }
+                let (ta, tb) = (tris[a], tris[b]);
+                let shared = ta.iter().filter(|v| tb.contains(v)).count();
+                let (ba, bb) = (Aabb::from_points(&tri_of(&pts, ta)), Aabb::from_points(&tri_of(&pts, tb)));
+                if shared != 1 && ba.overlaps(&bb) && triangles_meet_improperly(&pts, ta, tb, shared) {
+                    for f in [a, b] {
+                        if fm(f) {
+                            for &n in &tris[f] {
+                                if moving[n as usize] {
+                                    flag[n as usize] = 2;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for i in 0..nn {
+            if !moving[i] || front.node_faces.row(i).is_empty() {
+                continue;
+            }
+            let (x, y) = (old[i], pts[i]);
+            let r = c.proximity * front.node_step[i];
+            for (g, tg) in tris.iter().enumerate() {
+                if tg.contains(&(i as u32)) {
+                    continue;
+                }
+                let (ng, og) = (tri_of(&pts, *tg), tri_of(old, *tg));
+                if segment_intersects_triangle(&x, &y, &ng[0], &ng[1], &ng[2])
+                    || segment_intersects_triangle(&x, &y, &og[0], &og[1], &og[2])
+                {
+                    flag[i] = 2;
+                    continue;
+                }
+                if r > 0.0 && flag[i] == 0 {
+                    let q = closest_point_on_triangle(&y, &ng);
+                    let d = sub(q, y);
+                    if dot(d, d) <= r * r && approaching(front, i, g < nf, *tg, &ng, &x, &y) {
+                        flag[i] = 1;
+                    }
+                }
+            }
+        }
+        flag
+    }
+
+    /// A wall box next to a non-wall box, its nodes pushed by pseudo-random steps (many of
+    /// them far enough to fold the front over its neighbours, cross the other box or come
+    /// close to it): the checker, with its adjacency lists and its tree of the pairs sharing
+    /// no vertex, stops exactly the nodes the all-pairs reference stops, for every reason.
+    #[test]
+    fn checker_matches_the_all_pairs_reference_on_folded_fronts() {
+        use strata_mesh::shapes::box_surface;
+        use strata_mesh::{BoundaryKind, Patch, PatchId, VertexId};
+        let wall = box_surface([0.0; 3], [1.0; 3], 4);
+        let other = box_surface([1.15, 0.0, 0.0], [2.0, 1.0, 1.0], 3);
+        let np = wall.points.len() as u32;
+        let mut s = wall.clone();
+        s.points.extend(&other.points);
+        s.tris.extend(other.tris.iter().map(|t| t.map(|v| VertexId(v.0 + np))));
+        s.tri_patch.extend(std::iter::repeat(PatchId(1)).take(other.tris.len()));
+        s.patches.push(Patch::new("farfield", BoundaryKind::Farfield));
+        let walls = [true, false];
+        let mut seen = [0usize; 3];
+        for seed in 0..40u64 {
+            let mut front = Front::build(&s, &walls, 1e-3).unwrap();
+            let nn = front.num_nodes();
+            let mut checker = IntersectionChecker::new(&s, &walls, &front, 0.3);
+            // a committed layer first, so that old and new positions differ from the input
+            let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+            let mut rnd = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            for i in 0..nn {
+                for k in 0..3 {
+                    front.node_pos[i][k] += 0.02 * (rnd() - 0.5);
+                }
+            }
+            checker.commit_layer(&front);
+            let scale = [0.05, 0.2, 0.6][seed as usize % 3];
+            let mut img = front.node_pos.clone();
+            let mut moving = vec![false; nn];
+            for i in 0..nn {
+                moving[i] = rnd() < 0.8;
+                front.node_step[i] = scale * (0.2 + rnd());
+                if moving[i] {
+                    for k in 0..3 {
+                        img[i][k] += front.node_step[i] * 2.0 * (rnd() - 0.5);
+                    }
+                    if rnd() < 0.1 {
+                        img[i][0] += 0.5; // towards (and through) the other box
+                    }
+                }
+            }
+            let want = brute_force(&checker, &front, &img, &moving);
+            let mut stops = Vec::new();
+            checker.check_layer(&front, &img, &moving, &mut stops);
+            let mut got = vec![0u8; nn];
+            for &(i, r) in &stops {
+                got[i] = match r {
+                    StopReason::Intersection => 2,
+                    StopReason::Proximity => 1,
+                    _ => 9,
+                };
+            }
+            assert_eq!(got, want, "seed {seed}");
+            for v in want {
+                seen[v as usize] += 1;
+            }
+        }
+        // the cases exercise every outcome
+        assert!(seen.iter().all(|&k| k > 10), "{seen:?}");
     }
 }
