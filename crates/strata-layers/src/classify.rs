@@ -27,6 +27,9 @@ pub struct FrontGeometry {
     pub phi_max: Vec<f64>,
     /// Mean incident front edge length per node (the local spacing `S_i`).
     pub spacing: Vec<f64>,
+    /// Per node: active and flat ([`is_flat`] of its face normals with the flat angle given
+    /// to [`FrontGeometry::compute_for_layer`]; all `false` after [`FrontGeometry::compute`]).
+    pub flat: Vec<bool>,
 }
 
 /// Triangle shape quality `4√3·Area / (l1² + l2² + l3²)` ∈ [0, 1] (1 for equilateral) and unit
@@ -59,6 +62,23 @@ pub fn fluid_angle(p: [f64; 3], r2: [f64; 3], n1: [f64; 3], n2: [f64; 3]) -> f64
 impl FrontGeometry {
     /// Computes face normals, shapes, and per-node fluid angles and spacing from `front.node_pos`.
     pub fn compute(front: &Front, out: &mut FrontGeometry) {
+        Self::compute_impl(front, out, None);
+    }
+
+    /// [`FrontGeometry::compute`] for the layer loop: also [`FrontGeometry::flat`] (with
+    /// `flat_deg`), and the fluid angles only where they can matter. An active flat node is
+    /// classified [`NodeClass::Flat`] whatever its angles, and every edge at it has its two
+    /// faces within `flat_deg` of each other, so its `phi_min` stays above `180° − flat_deg`;
+    /// a stopped node's class is not computed. An edge with no active non-flat end gets no
+    /// fluid angle (one `acos` less): `beta`, `phi_min` and `phi_max` of the active non-flat
+    /// nodes are exactly those of [`FrontGeometry::compute`]; those of the other nodes only
+    /// keep `phi_min ≥ 180° − flat_deg` for the active flat ones. Normals, shapes and
+    /// spacing are the same for every node.
+    pub fn compute_for_layer(front: &Front, out: &mut FrontGeometry, flat_deg: f64) {
+        Self::compute_impl(front, out, Some(flat_deg));
+    }
+
+    fn compute_impl(front: &Front, out: &mut FrontGeometry, flat_deg: Option<f64>) {
         let nf = front.num_faces();
         let nn = front.num_nodes();
         out.face_normal.clear();
@@ -79,6 +99,23 @@ impl FrontGeometry {
         out.phi_max.resize(nn, 180.0);
         out.spacing.clear();
         out.spacing.resize(nn, 0.0);
+        out.flat.clear();
+        out.flat.resize(nn, false);
+        // whether a node needs its fluid angles (see compute_for_layer)
+        let mut needs_angles = vec![true; nn];
+        if let Some(deg) = flat_deg {
+            let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
+            for i in 0..nn {
+                if !front.is_active(i) {
+                    needs_angles[i] = false;
+                    continue;
+                }
+                normals.clear();
+                normals.extend(front.node_faces.row(i).iter().map(|&f| out.face_normal[f as usize]));
+                out.flat[i] = is_flat(&normals, deg);
+                needs_angles[i] = !out.flat[i];
+            }
+        }
         let mut count = vec![0u32; nn];
         for (f, t) in front.faces.iter().enumerate() {
             for e in 0..3 {
@@ -91,14 +128,18 @@ impl FrontGeometry {
                     continue; // each interior edge once
                 }
                 let (a, b) = (t[e].idx(), t[(e + 1) % 3].idx());
-                let eg = (adj % 3) as usize;
-                let r2 = front.faces[g][(eg + 2) % 3].idx();
-                let phi = fluid_angle(pos[a], pos[r2], out.face_normal[f], out.face_normal[g]);
                 let len = norm(sub(pos[a], pos[b]));
+                if needs_angles[a] || needs_angles[b] {
+                    let eg = (adj % 3) as usize;
+                    let r2 = front.faces[g][(eg + 2) % 3].idx();
+                    let phi = fluid_angle(pos[a], pos[r2], out.face_normal[f], out.face_normal[g]);
+                    for v in [a, b] {
+                        out.beta[v] += phi;
+                        out.phi_min[v] = out.phi_min[v].min(phi);
+                        out.phi_max[v] = out.phi_max[v].max(phi);
+                    }
+                }
                 for v in [a, b] {
-                    out.beta[v] += phi;
-                    out.phi_min[v] = out.phi_min[v].min(phi);
-                    out.phi_max[v] = out.phi_max[v].max(phi);
                     out.spacing[v] += len;
                     count[v] += 1;
                 }
@@ -150,6 +191,7 @@ pub fn classify_with_flat(flat: bool, beta: f64, phi_min: f64, phi_max: f64, t: 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::front::Front;
 
     #[test]
     fn fluid_angles_of_box_edges() {
@@ -178,5 +220,50 @@ mod tests {
         let (q, n) = tri_shape_normal([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 3f64.sqrt() / 2.0, 0.0]);
         assert!((q - 1.0).abs() < 1e-12);
         assert!((n[2] - 1.0).abs() < 1e-12);
+    }
+
+    /// The layer variant gives every node the same normals, shapes and spacing, the exact
+    /// angles of every active non-flat node, `phi_min ≥ 180° − flat` at the active flat
+    /// ones, and the flat flags of [`is_flat`].
+    #[test]
+    fn layer_geometry_matches_the_full_one_where_used() {
+        use strata_mesh::shapes::{box_surface, l_block};
+        let t = LayerTuning::default();
+        let (mut flat, mut curved) = (0, 0);
+        for s in [box_surface([0.0; 3], [1.0; 3], 5), l_block()] {
+            let mut front = Front::build(&s, &[true], 1e-3).unwrap();
+            // a bumpy front, some nodes stopped
+            for i in 0..front.num_nodes() {
+                let k = (i * 7919) % 13;
+                front.node_pos[i][k % 3] += 0.004 * (k as f64 - 6.0) * if k % 4 == 0 { 1.0 } else { 0.0 };
+                if k == 5 {
+                    front.node_state[i] = crate::front::NodeState::Stopped(crate::front::StopReason::Quality);
+                }
+            }
+            let (mut full, mut layer) = (FrontGeometry::default(), FrontGeometry::default());
+            FrontGeometry::compute(&front, &mut full);
+            FrontGeometry::compute_for_layer(&front, &mut layer, t.flat_angle_deg);
+            assert_eq!(full.face_normal, layer.face_normal);
+            assert_eq!(full.face_shape, layer.face_shape);
+            assert_eq!(full.spacing, layer.spacing);
+            for i in 0..front.num_nodes() {
+                let normals: Vec<[f64; 3]> =
+                    front.node_faces.row(i).iter().map(|&f| full.face_normal[f as usize]).collect();
+                let want_flat = front.is_active(i) && is_flat(&normals, t.flat_angle_deg);
+                assert_eq!(layer.flat[i], want_flat, "node {i}");
+                if want_flat {
+                    flat += 1;
+                    assert!(layer.phi_min[i] >= 180.0 - t.flat_angle_deg, "node {i}");
+                } else if front.is_active(i) {
+                    curved += 1;
+                    assert_eq!(
+                        (full.beta[i].to_bits(), full.phi_min[i].to_bits(), full.phi_max[i].to_bits()),
+                        (layer.beta[i].to_bits(), layer.phi_min[i].to_bits(), layer.phi_max[i].to_bits()),
+                        "node {i}"
+                    );
+                }
+            }
+        }
+        assert!(flat > 0 && curved > 0, "{flat} {curved}");
     }
 }

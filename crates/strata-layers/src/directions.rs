@@ -34,6 +34,24 @@ pub fn is_visible(d: [f64; 3], normals: &[[f64; 3]], margin_deg: f64) -> bool {
     min_dot(d, normals) >= margin_deg.to_radians().sin()
 }
 
+/// Smallest warm-start allowance (degrees) for which [`warm_start_keeps`] decides by the
+/// dot products alone; far above the rounding of `acos` and `to_degrees` (a few 1e-13°).
+pub const WARM_SHORTCUT_MIN_DEG: f64 = 1e-6;
+
+/// `q_angle_deg(prev) <= q_angle_deg(d) + allowance_deg` from `a = min_dot(prev, ·)` and
+/// `b = min_dot(d, ·)`. When `a ≥ b` (after the clamp of [`q_angle_deg`]) `prev` is at least
+/// as good: `acos` is decreasing and within an ulp of exact, so `Q(prev) ≤ Q(d)` up to a few
+/// 1e-13°, which an allowance of at least [`WARM_SHORTCUT_MIN_DEG`] covers: the answer is
+/// `true` without the two `acos`. Otherwise the angles are computed as before.
+#[inline]
+pub fn warm_start_keeps(a: f64, b: f64, allowance_deg: f64) -> bool {
+    let (ca, cb) = (a.clamp(-1.0, 1.0), b.clamp(-1.0, 1.0));
+    if allowance_deg >= WARM_SHORTCUT_MIN_DEG && ca >= cb {
+        return true;
+    }
+    ca.acos().to_degrees() <= cb.acos().to_degrees() + allowance_deg
+}
+
 /// Normalised mean of the normals.
 pub fn mean_normal(normals: &[[f64; 3]]) -> Option<[f64; 3]> {
     let s = normals.iter().fold([0.0; 3], |a, n| add(a, *n));
@@ -234,9 +252,12 @@ pub fn marching_direction(
     t: &LayerTuning,
 ) -> Option<([f64; 3], DirectionRule)> {
     let margin = t.visibility_margin_deg;
+    // `is_visible(d, normals, margin)` with the sine computed once
+    let sin_margin = margin.to_radians().sin();
+    let visible = |d: [f64; 3]| min_dot(d, normals) >= sin_margin;
     if flat || class == NodeClass::Flat {
         if let Some(d) = mean_normal(normals) {
-            if is_visible(d, normals, margin) && (flat || q_angle_deg(d, normals) < t.early_exit_deg) {
+            if visible(d) && (flat || q_angle_deg(d, normals) < t.early_exit_deg) {
                 return Some((d, DirectionRule::Flat));
             }
         }
@@ -247,7 +268,7 @@ pub fn marching_direction(
         |d: Option<[f64; 3]>, rule: DirectionRule, best: &mut Option<([f64; 3], DirectionRule)>| -> bool {
             if let Some(d) = d {
                 let q = q_angle_deg(d, normals);
-                if q < best_q && is_visible(d, normals, margin) {
+                if q < best_q && visible(d) {
                     best_q = q;
                     *best = Some((d, rule));
                 }
@@ -368,5 +389,31 @@ mod tests {
         // normals not in any open hemisphere
         let ns = [X, Y, Z, n([-1.0, -1.0, -1.0])];
         assert!(strategy_three(&ns).is_none());
+    }
+
+    /// The shortcut of [`warm_start_keeps`] gives the answer of the two angles, on random,
+    /// equal, nearly equal and out-of-range dot products and several allowances.
+    #[test]
+    fn warm_start_shortcut_is_the_angle_test() {
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.2 - 1.1
+        };
+        for _ in 0..200_000 {
+            let a = rnd();
+            let b = match (a * 1e6) as i64 % 4 {
+                0 => a,
+                1 => f64::from_bits(a.to_bits() + 1),
+                2 => f64::from_bits(a.to_bits().wrapping_sub(3)),
+                _ => rnd(),
+            };
+            for w in [1e-6, 1e-3, 0.5, 10.0] {
+                let want = a.clamp(-1.0, 1.0).acos().to_degrees() <= b.clamp(-1.0, 1.0).acos().to_degrees() + w;
+                assert_eq!(warm_start_keeps(a, b, w), want, "{a} {b} {w}");
+            }
+        }
     }
 }

@@ -407,7 +407,7 @@ impl IntersectionChecker {
         let pairs = &mut self.pairs;
         pairs.clear();
         let tris = &self.tris;
-        bvh.for_each_overlapping_pair(|a, b| {
+        bvh.for_each_overlapping_pair_fast(|a, b| {
             let am = (a as usize) < nf && face_moves[a as usize];
             let bm = (b as usize) < nf && face_moves[b as usize];
             if am || bm {
@@ -655,7 +655,7 @@ mod tests {
         let mut s = wall.clone();
         s.points.extend(&other.points);
         s.tris.extend(other.tris.iter().map(|t| t.map(|v| VertexId(v.0 + np))));
-        s.tri_patch.extend(std::iter::repeat(PatchId(1)).take(other.tris.len()));
+        s.tri_patch.extend(std::iter::repeat_n(PatchId(1), other.tris.len()));
         s.patches.push(Patch::new("farfield", BoundaryKind::Farfield));
         let walls = [true, false];
         let mut seen = [0usize; 3];

@@ -20,8 +20,8 @@ use strata_mesh::{VertexId, VolumeMesh};
 
 use rayon::prelude::*;
 
-use crate::classify::{classify_with_flat, is_flat, FrontGeometry};
-use crate::directions::{is_visible, marching_direction, q_angle_deg};
+use crate::classify::{classify_with_flat, FrontGeometry};
+use crate::directions::{marching_direction, min_dot, warm_start_keeps};
 use crate::distances::compute_steps;
 use crate::front::{Front, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
@@ -126,11 +126,13 @@ pub(crate) fn march(
         if !(0..nn).any(|i| front.is_active(i)) {
             break;
         }
-        FrontGeometry::compute(front, &mut geo);
+        FrontGeometry::compute_for_layer(front, &mut geo, t.flat_angle_deg);
         // Class and direction per node: a pure function of the front and its geometry, in
         // parallel; applied in node order (same bits for any thread count).
         let outcome: Vec<NodeDirection> = {
             let (fr, geo) = (&*front, &geo);
+            // `is_visible(prev, normals, margin)` is `min_dot(prev, normals) >= sin_margin`
+            let sin_margin = t.visibility_margin_deg.to_radians().sin();
             (0..nn)
                 .into_par_iter()
                 .with_min_len(512)
@@ -150,7 +152,7 @@ pub(crate) fn march(
                         if degenerate {
                             return NodeDirection::Degenerate;
                         }
-                        let flat = is_flat(normals, t.flat_angle_deg);
+                        let flat = geo.flat[i];
                         let class = classify_with_flat(flat, geo.beta[i], geo.phi_min[i], geo.phi_max[i], t);
                         match marching_direction(normals, class, flat, t) {
                             Some((d, _)) => {
@@ -158,10 +160,10 @@ pub(crate) fn march(
                                 // visible and not much worse than the fresh one, so that the
                                 // smoothing accumulates over the layers.
                                 let prev = fr.node_dir[i];
-                                let keep = m > 1
-                                    && t.warm_start_deg > 0.0
-                                    && is_visible(prev, normals, t.visibility_margin_deg)
-                                    && q_angle_deg(prev, normals) <= q_angle_deg(d, normals) + t.warm_start_deg;
+                                let keep = m > 1 && t.warm_start_deg > 0.0 && {
+                                    let a = min_dot(prev, normals);
+                                    a >= sin_margin && warm_start_keeps(a, min_dot(d, normals), t.warm_start_deg)
+                                };
                                 NodeDirection::Dir(class, if keep { prev } else { d })
                             }
                             None => NodeDirection::Invisible(class),

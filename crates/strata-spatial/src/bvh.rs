@@ -475,6 +475,79 @@ impl Bvh {
         }
     }
 
+    /// Calls `f(i, j)` once for every unordered pair of distinct primitives whose boxes overlap:
+    /// the same pairs as [`Bvh::for_each_overlapping_pair`], in another deterministic order,
+    /// with less work per node pair. The pairs inside one subtree come from a linear pass over
+    /// the nodes (a node's two children, a leaf's primitives); the two-subtree descent tests a
+    /// child pair before pushing it and splits the subtree with more primitives.
+    pub fn for_each_overlapping_pair_fast(&self, mut f: impl FnMut(u32, u32)) {
+        let nn = self.nodes.len();
+        if nn == 0 {
+            return;
+        }
+        // primitives per subtree (children have larger indices than their parent)
+        let mut size = vec![0u32; nn];
+        for i in (0..nn).rev() {
+            let n = &self.nodes[i];
+            size[i] = if n.is_leaf() {
+                n.count
+            } else {
+                size[n.first as usize] + size[n.first as usize + 1]
+            };
+        }
+        let mut stack: Vec<(u32, u32)> = Vec::with_capacity(STACK);
+        for n in &self.nodes {
+            if n.is_leaf() {
+                let s = n.first as usize;
+                let e = s + n.count as usize;
+                for i in s..e {
+                    for j in i + 1..e {
+                        if self.prim_box[i].overlaps(&self.prim_box[j]) {
+                            f(self.prim[i], self.prim[j]);
+                        }
+                    }
+                }
+                continue;
+            }
+            let (l, r) = (n.first, n.first + 1);
+            if !self.nodes[l as usize].bb.overlaps(&self.nodes[r as usize].bb) {
+                continue;
+            }
+            stack.push((l, r));
+            // every pair on the stack overlaps
+            while let Some((a, b)) = stack.pop() {
+                let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+                match (na.is_leaf(), nb.is_leaf()) {
+                    (true, true) => {
+                        let (sa, sb) = (na.first as usize, nb.first as usize);
+                        for i in sa..sa + na.count as usize {
+                            let bi = &self.prim_box[i];
+                            if !bi.overlaps(&nb.bb) {
+                                continue;
+                            }
+                            for j in sb..sb + nb.count as usize {
+                                if bi.overlaps(&self.prim_box[j]) {
+                                    f(self.prim[i], self.prim[j]);
+                                }
+                            }
+                        }
+                    }
+                    _ => {
+                        // split the one with more primitives (a leaf is never split)
+                        let split_a = !na.is_leaf() && (nb.is_leaf() || size[a as usize] >= size[b as usize]);
+                        let (split, other) = if split_a { (na, b) } else { (nb, a) };
+                        let ob = &self.nodes[other as usize].bb;
+                        for c in [split.first + 1, split.first] {
+                            if self.nodes[c as usize].bb.overlaps(ob) {
+                                stack.push((c, other));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// One step of a two-node traversal (`a` and `b` overlap): leaf × leaf calls `leaf(i, j)`
     /// with leaf slots, otherwise pushes child pairs (the non-leaf or larger node is split).
     #[inline]

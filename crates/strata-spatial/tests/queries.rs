@@ -357,3 +357,33 @@ fn triangle_distance_and_pairs_within() {
     assert_eq!(tb.pairs_within_involving(&subset, r), want_sub);
     assert!(tb.pairs_within(-1.0).is_empty());
 }
+
+/// The faster self-overlap traversal reports exactly the pairs of the reference one, each once,
+/// on every build method, on random soups, identical boxes and after a refit.
+#[test]
+fn fast_pair_traversal_matches_brute_force() {
+    let sorted = |b: &Bvh| {
+        let mut v = Vec::new();
+        b.for_each_overlapping_pair_fast(|i, j| v.push(if i < j { (i, j) } else { (j, i) }));
+        let n = v.len();
+        v.sort_unstable();
+        v.dedup();
+        assert_eq!(v.len(), n, "a pair reported twice");
+        v
+    };
+    let mut rng = Rng(23);
+    for &n in &[0usize, 1, 2, 3, 5, 9, 64, 700, 2000] {
+        let (mut pts, tris) = random_soup(&mut rng, n, 0.05);
+        for m in [BuildMethod::Sah, BuildMethod::Morton, BuildMethod::Hlbvh] {
+            let mut b = Bvh::build_with(&boxes_of(&pts, &tris), m).unwrap();
+            assert_eq!(sorted(&b), brute_pairs(&boxes_of(&pts, &tris)), "{m:?}, n = {n}");
+            let same = vec![Aabb { min: [0.0; 3], max: [1.0; 3] }; n];
+            let bs = Bvh::build_with(&same, m).unwrap();
+            assert_eq!(sorted(&bs).len(), n * n.saturating_sub(1) / 2);
+            let moved: Vec<[f64; 3]> = pts.iter().map(|p| p.map(|x| x + rng.range(-0.05, 0.05))).collect();
+            b.refit(&boxes_of(&moved, &tris)).unwrap();
+            assert_eq!(sorted(&b), brute_pairs(&boxes_of(&moved, &tris)), "refit {m:?}, n = {n}");
+        }
+        pts.truncate(pts.len());
+    }
+}
