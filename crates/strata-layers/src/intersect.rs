@@ -82,9 +82,22 @@ pub struct IntersectionChecker {
     /// * per node `i`, `cand[cand_start[i]..cand_start[i + 1]]`: the triangles sharing a vertex
     ///   with the node's owner face but not containing `i`, i.e. the owner's adjacent pairs
     ///   whose node tests can run at all (a triangle containing the node is skipped by them).
-    edge_pairs: Vec<(u32, u32, u8)>,
+    edge_pairs: Vec<EdgePair>,
     cand_start: Vec<u32>,
     cand: Vec<u32>,
+}
+
+/// A pair of triangles (internal ids, `a` a front face) sharing two or more vertices.
+#[derive(Clone, Copy, Debug)]
+struct EdgePair {
+    a: u32,
+    b: u32,
+    shared: u8,
+    /// For two triangles with distinct corners on one common edge: `[u, v, p, q]` with `(u, v)`
+    /// the edge in `a`'s order and `p`, `q` the corners of `a` and `b` off it, so that
+    /// [`triangles_meet_improperly`] is `orient3d(u, v, p, q) == 0 && mesh_triangles_intersect`
+    /// (the same predicate on the same points); `u32::MAX` in `hinge[0]` otherwise.
+    hinge: [u32; 4],
 }
 
 /// A moving node with its segment, as its owner face's node tests read it.
@@ -206,13 +219,7 @@ fn morton_order(points: &[[f64; 3]], tris: &[[u32; 3]], nf: usize) -> Vec<u32> {
 /// The fixed adjacent pairs of the checker (see [`IntersectionChecker`]'s `edge_pairs` and
 /// `cand`) for the triangles `tris` (front faces `0..nf` first), the points `0..num_points`
 /// and the owner face of each node (`u32::MAX` for none).
-#[allow(clippy::type_complexity)]
-fn adjacent_pairs(
-    tris: &[[u32; 3]],
-    nf: usize,
-    num_points: usize,
-    owner: &[u32],
-) -> (Vec<(u32, u32, u8)>, Vec<u32>, Vec<u32>) {
+fn adjacent_pairs(tris: &[[u32; 3]], nf: usize, num_points: usize, owner: &[u32]) -> (Vec<EdgePair>, Vec<u32>, Vec<u32>) {
     let mut deg = vec![0u32; num_points + 1];
     for t in tris {
         for &v in t {
@@ -248,7 +255,17 @@ fn adjacent_pairs(
             let tg = tris[g as usize];
             let shared = tris[f].iter().filter(|v| tg.contains(v)).count();
             if shared >= 2 && (g as usize >= nf || g as usize > f) {
-                edge_pairs.push((f as u32, g, shared as u8));
+                let (ta, tb) = (tris[f], tg);
+                let distinct = |t: [u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
+                let mut hinge = [u32::MAX; 4];
+                if shared == 2 && distinct(ta) && distinct(tb) {
+                    let a = ta.iter().position(|v| !tb.contains(v));
+                    let b = tb.iter().position(|v| !ta.contains(v));
+                    if let (Some(a), Some(b)) = (a, b) {
+                        hinge = [ta[(a + 1) % 3], ta[(a + 2) % 3], ta[a], tb[b]];
+                    }
+                }
+                edge_pairs.push(EdgePair { a: f as u32, b: g, shared: shared as u8, hinge });
             }
         }
     }
@@ -354,33 +371,40 @@ impl IntersectionChecker {
         self.points[..nn].copy_from_slice(&img[..nn]);
         self.face_moves.clear();
         self.face_moves.resize(nf, false);
+        // Boxes of every triangle at its new position (the old ones are kept from the last
+        // commit; a face without a moving node has its old corners, so its old box) and the
+        // tree boxes: a moving face's old ∪ new box grown by its nodes' proximity radius.
+        let ntris = self.tris.len();
+        self.new_boxes.clear();
+        self.new_boxes.resize(ntris, Aabb::EMPTY);
         for f in 0..nf {
             let t = self.tris[f];
             let mv = t.iter().any(|&n| moving[n as usize]);
             self.face_moves[f] = mv;
-            let mut bb = self.old_boxes[f];
             if mv {
+                let nb = Aabb::from_points(&tri_of(&self.points, t));
                 let mut r: f64 = 0.0;
                 for &n in &t {
-                    let n = n as usize;
-                    bb.grow(&self.points[n]);
-                    if moving[n] {
-                        r = r.max(self.proximity * front.node_step[n]);
+                    if moving[n as usize] {
+                        r = r.max(self.proximity * front.node_step[n as usize]);
                     }
                 }
-                bb = bb.inflated(r);
+                self.boxes[f] = self.old_boxes[f].union(&nb).inflated(r);
+                self.new_boxes[f] = nb;
+            } else {
+                self.boxes[f] = self.old_boxes[f];
+                self.new_boxes[f] = self.old_boxes[f];
             }
-            self.boxes[f] = bb;
+        }
+        for g in nf..ntris {
+            self.new_boxes[g] = Aabb::from_points(&tri_of(&self.points, self.tris[g]));
         }
         let Some(bvh) = self.bvh.as_mut() else { return };
         if bvh.refit(&self.boxes).is_err() {
             return;
         }
-        // Per-check precomputation: boxes of every triangle at its new position (the old ones
-        // are kept from the last commit), and for each front face the moving nodes it owns.
+        // For each front face the moving nodes it owns.
         let (pts, tris, owner) = (&self.points, &self.tris, &self.owner);
-        self.new_boxes.clear();
-        self.new_boxes.extend(tris.iter().map(|t| Aabb::from_points(&tri_of(pts, *t))));
         // The owned nodes' data is copied in face order, next to the face: the narrow phase
         // then reads it with the face instead of gathering it by node id.
         self.own_start.clear();
@@ -498,11 +522,31 @@ impl IntersectionChecker {
             }
         };
         // The adjacent pairs, from the fixed lists: the same tests as for the tree's pairs.
+        // Two triangles sharing two vertices have overlapping new boxes (both contain those
+        // points): the box gate of `tri_tri` always passes and is left out.
         self.edge_pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
-            for &(a, b, shared) in chunk {
-                let (a, b) = (a as usize, b as usize);
-                if face_moves[a] || (b < nf && face_moves[b]) {
-                    tri_tri(a, b, shared as usize);
+            for e in chunk {
+                let (a, b) = (e.a as usize, e.b as usize);
+                if !face_moves[a] && !(b < nf && face_moves[b]) {
+                    continue;
+                }
+                let [u, v, p, q] = e.hinge;
+                let meet = if u != u32::MAX {
+                    orient3d(&pts[u as usize], &pts[v as usize], &pts[p as usize], &pts[q as usize]) == Sign::Zero
+                        && mesh_triangles_intersect(&tri_of(pts, tris[a]), tris[a], &tri_of(pts, tris[b]), tris[b])
+                } else {
+                    triangles_meet_improperly(pts, tris[a], tris[b], e.shared as usize)
+                };
+                if meet {
+                    for f in [a, b] {
+                        if f < nf && face_moves[f] {
+                            for &n in &tris[f] {
+                                if moving[n as usize] {
+                                    raise(n as usize, 2);
+                                }
+                            }
+                        }
+                    }
                 }
             }
         });

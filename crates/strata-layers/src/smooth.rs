@@ -85,6 +85,8 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
     // Per-layer weights aligned with node_nbrs (0 for stopped neighbours), normalised per row.
     let mut weight = vec![0.0; front.node_nbrs.data.len()];
     let mut smoothable = vec![false; nn];
+    // the distances to the neighbours, computed once per node
+    let mut d_nb: Vec<f64> = Vec::with_capacity(16);
     for i in 0..nn {
         if !front.is_active(i) {
             continue;
@@ -92,7 +94,9 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
         let (lo, hi) = (front.node_nbrs.offsets[i] as usize, front.node_nbrs.offsets[i + 1] as usize);
         let nbrs = &front.node_nbrs.data[lo..hi];
         let pi = front.node_pos[i];
-        let mean_d = nbrs.iter().map(|j| dist(pi, front.node_pos[j.idx()])).sum::<f64>() / nbrs.len().max(1) as f64;
+        d_nb.clear();
+        d_nb.extend(nbrs.iter().map(|j| dist(pi, front.node_pos[j.idx()])));
+        let mean_d = d_nb.iter().sum::<f64>() / nbrs.len().max(1) as f64;
         if mean_d.is_nan() || mean_d <= 0.0 {
             continue;
         }
@@ -106,7 +110,7 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             if !front.is_active(j.idx()) {
                 continue;
             }
-            let kk = dist(pi, front.node_pos[j.idx()]) / mean_d;
+            let kk = d_nb[k] / mean_d;
             let kk = kk.max(1e-6);
             // powf(±2) as products (the default exponent; bit-identical to powf for ±2 is not
             // required, the weights are normalised right after)
