@@ -219,7 +219,12 @@ fn morton_order(points: &[[f64; 3]], tris: &[[u32; 3]], nf: usize) -> Vec<u32> {
 /// The fixed adjacent pairs of the checker (see [`IntersectionChecker`]'s `edge_pairs` and
 /// `cand`) for the triangles `tris` (front faces `0..nf` first), the points `0..num_points`
 /// and the owner face of each node (`u32::MAX` for none).
-fn adjacent_pairs(tris: &[[u32; 3]], nf: usize, num_points: usize, owner: &[u32]) -> (Vec<EdgePair>, Vec<u32>, Vec<u32>) {
+fn adjacent_pairs(
+    tris: &[[u32; 3]],
+    nf: usize,
+    num_points: usize,
+    owner: &[u32],
+) -> (Vec<EdgePair>, Vec<u32>, Vec<u32>) {
     let mut deg = vec![0u32; num_points + 1];
     for t in tris {
         for &v in t {
@@ -527,7 +532,7 @@ impl IntersectionChecker {
         self.edge_pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
             for e in chunk {
                 let (a, b) = (e.a as usize, e.b as usize);
-                if !face_moves[a] && !(b < nf && face_moves[b]) {
+                if !(face_moves[a] || (b < nf && face_moves[b])) {
                     continue;
                 }
                 let [u, v, p, q] = e.hinge;

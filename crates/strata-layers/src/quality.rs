@@ -8,7 +8,10 @@
 //! node, at the bottom face F and at the top face F'.
 
 use strata_mesh::geom::{dot, normalize, sub};
-use strata_predicates::{orient3d_all_positive, orient3d_filtered as orient3d, Sign};
+use strata_predicates::{
+    orient3d_all_positive, orient3d_filtered as orient3d, orient3d_positive_with_bound, orient3d_semi_static_bound,
+    Sign,
+};
 
 /// The 12 positively oriented sub-tetrahedra of the reference prism (every 4-subset of its six
 /// vertices except the three lateral quads). All positive ⇔ every one of the six 3-tet
@@ -38,8 +41,32 @@ fn all_positive(p: &[[f64; 3]], tets: &[[usize; 4]]) -> bool {
 }
 
 /// Exact validity of a prism in the `strata_mesh::cell::PRISM` numbering.
+///
+/// [`orient3d_all_positive`] over [`PRISM_SUBTETS`], written out: the sub-tetrahedra's fourth
+/// corners are 3, 4 or 5 only, so the coordinate differences are computed once per pair of
+/// corners (the same differences, determinants and bound, so the same decisions).
 pub fn prism_valid(p: &[[f64; 3]; 6]) -> bool {
-    all_positive(p, &PRISM_SUBTETS)
+    let eps = orient3d_semi_static_bound(p);
+    let dv = |a: usize, d: usize| [p[a][0] - p[d][0], p[a][1] - p[d][1], p[a][2] - p[d][2]];
+    let r5 = [dv(0, 5), dv(1, 5), dv(2, 5), dv(3, 5), dv(4, 5)];
+    let r4 = [dv(0, 4), dv(1, 4), dv(2, 4), dv(3, 4)];
+    let r3 = [dv(0, 3), dv(1, 3), dv(2, 3)];
+    let pos = |r: &[[f64; 3]], t: [usize; 4]| {
+        orient3d_positive_with_bound(r[t[0]], r[t[1]], r[t[2]], eps, &p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]])
+    };
+    // PRISM_SUBTETS, in its order
+    pos(&r3, [0, 1, 2, 3])
+        && pos(&r4, [0, 1, 2, 4])
+        && pos(&r5, [0, 1, 2, 5])
+        && pos(&r5, [0, 3, 1, 5])
+        && pos(&r5, [0, 4, 1, 5])
+        && pos(&r4, [0, 2, 3, 4])
+        && pos(&r5, [0, 4, 2, 5])
+        && pos(&r5, [0, 3, 4, 5])
+        && pos(&r4, [1, 2, 3, 4])
+        && pos(&r5, [1, 2, 3, 5])
+        && pos(&r5, [1, 3, 4, 5])
+        && pos(&r5, [2, 3, 4, 5])
 }
 /// Exact validity of a pyramid in the `strata_mesh::cell::PYRAMID` numbering.
 pub fn pyramid_valid(p: &[[f64; 3]; 5]) -> bool {
@@ -128,5 +155,44 @@ mod tests {
         assert!(prism_valid(&p));
         let y = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.5, 0.5, 1.0]];
         assert!(pyramid_valid(&y));
+    }
+
+    /// The written-out prism test decides as the table-driven one, on valid, inverted,
+    /// degenerate (exactly coplanar, coincident) and nearly flat prisms.
+    #[test]
+    fn written_out_prism_test_is_the_table_test() {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut valid, mut invalid) = (0, 0);
+        for k in 0..20_000 {
+            let h = [0.3, 1e-3, 1e-12, 0.0, -0.01][k % 5];
+            let mut p = right_prism(1.0);
+            for (i, q) in p.iter_mut().enumerate() {
+                if i >= 3 {
+                    q[2] = h;
+                }
+                if k % 3 != 0 {
+                    for c in q.iter_mut() {
+                        *c += 0.2 * rnd();
+                    }
+                }
+            }
+            if k % 7 == 0 {
+                p[5] = p[2]; // a collapsed lateral edge
+            }
+            let want = all_positive(&p, &PRISM_SUBTETS);
+            assert_eq!(prism_valid(&p), want, "{p:?}");
+            if want {
+                valid += 1;
+            } else {
+                invalid += 1;
+            }
+        }
+        assert!(valid > 1000 && invalid > 1000, "{valid} {invalid}");
     }
 }

@@ -82,12 +82,17 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
         }
         std::mem::swap(&mut ring, &mut next_ring);
     }
-    // Per-layer weights aligned with node_nbrs (0 for stopped neighbours), normalised per row.
+    // Per-layer weights aligned with node_nbrs (0 for stopped neighbours), normalised per row;
+    // then per node its terms (neighbour, weight) with a non-zero weight, in neighbour order:
+    // `terms[term_start[i]..term_start[i + 1]]`.
     let mut weight = vec![0.0; front.node_nbrs.data.len()];
     let mut smoothable = vec![false; nn];
+    let mut terms: Vec<(u32, f64)> = Vec::with_capacity(front.node_nbrs.data.len());
+    let mut term_start: Vec<u32> = Vec::with_capacity(nn + 1);
     // the distances to the neighbours, computed once per node
     let mut d_nb: Vec<f64> = Vec::with_capacity(16);
     for i in 0..nn {
+        term_start.push(terms.len() as u32);
         if !front.is_active(i) {
             continue;
         }
@@ -131,49 +136,40 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
                 *x *= w / wsum;
             }
             smoothable[i] = true;
+            terms.extend(nbrs.iter().zip(&weight[lo..hi]).filter(|(_, &x)| x != 0.0).map(|(j, &x)| (j.0, x)));
         }
     }
+    term_start.push(terms.len() as u32);
     // Active set: a node is revisited only while it or a neighbour still changes by more than
     // SMOOTH_TOL (Jacobi semantics are kept: every update reads the previous iterate). Each
     // iteration updates only the work list (the changed nodes and their neighbours), so its
     // cost follows the part of the front still moving, not the whole front.
     // The sweep starts at the non-flat nodes; flat ones join when a neighbour changes.
-    let mut changed: Vec<bool> = (0..nn).map(|i| smoothable[i] && front.node_class[i] != NodeClass::Flat).collect();
-    let mut changed_list: Vec<u32> = (0..nn as u32).filter(|&i| changed[i as usize]).collect();
+    let mut changed_list: Vec<u32> =
+        (0..nn as u32).filter(|&i| smoothable[i as usize] && front.node_class[i as usize] != NodeClass::Flat).collect();
     let mut in_work = vec![false; nn];
     let mut work: Vec<u32> = Vec::new();
     let mut res: Vec<([f64; 3], bool, f64)> = Vec::new();
     let min_chunk = 1024;
-    // One Jacobi update of node i from the iterate `dirs` and its change flags:
+    // One Jacobi update of node i from the iterate `dirs`:
     // (new direction, changed by more than the tolerance, 1 − cos(change)).
-    let update =
-        |i: usize, dirs: &[[f64; 3]], changed: &[bool], smoothable: &[bool], fr: &Front| -> ([f64; 3], bool, f64) {
-            let old = dirs[i];
-            if !smoothable[i] {
-                return (old, false, 0.0);
-            }
-            let (lo, hi) = (fr.node_nbrs.offsets[i] as usize, fr.node_nbrs.offsets[i + 1] as usize);
-            let nbrs = &fr.node_nbrs.data[lo..hi];
-            if !changed[i] && !nbrs.iter().any(|j| changed[j.idx()]) {
-                return (old, false, 0.0);
-            }
-            let mut acc = scale(old, 1.0 - w);
-            for (k, j) in nbrs.iter().enumerate() {
-                let wk = weight[lo + k];
-                if wk != 0.0 {
-                    acc = add(acc, scale(dirs[j.idx()], wk));
-                }
-            }
-            let Some(cand) = normalize(acc) else { return (old, false, 0.0) };
-            if dot(cand, init[i]) >= cos_slack[i]
-                || fr.node_faces.row(i).iter().all(|&f| dot(cand, geo.face_normal[f as usize]) >= floor[i])
-            {
-                let c = 1.0 - dot(cand, old);
-                (cand, c > SMOOTH_TOL, c)
-            } else {
-                (old, false, 0.0)
-            }
-        };
+    // Only called on the work list (smoothable, and changed or next to a changed node).
+    let update = |i: usize, dirs: &[[f64; 3]], fr: &Front| -> ([f64; 3], bool, f64) {
+        let old = dirs[i];
+        let mut acc = scale(old, 1.0 - w);
+        for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
+            acc = add(acc, scale(dirs[j as usize], wk));
+        }
+        let Some(cand) = normalize(acc) else { return (old, false, 0.0) };
+        if dot(cand, init[i]) >= cos_slack[i]
+            || fr.node_faces.row(i).iter().all(|&f| dot(cand, geo.face_normal[f as usize]) >= floor[i])
+        {
+            let c = 1.0 - dot(cand, old);
+            (cand, c > SMOOTH_TOL, c)
+        } else {
+            (old, false, 0.0)
+        }
+    };
     let iters = t.direction_smoothing_iters;
     for it in 0..iters {
         if it == GLOBAL_ITERS {
@@ -206,16 +202,10 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             work.sort_unstable();
         }
         {
-            let (dirs, changed, smoothable, fr) = (&front.node_dir, &changed, &smoothable, &*front);
+            let (dirs, fr) = (&front.node_dir, &*front);
             // Jacobi: each node reads only the previous iterate, so the parallel sweep is
             // deterministic (no reduction order enters the result).
-            work.par_iter()
-                .with_min_len(min_chunk)
-                .map(|&i| update(i as usize, dirs, changed, smoothable, fr))
-                .collect_into_vec(&mut res);
-        }
-        for &c in &changed_list {
-            changed[c as usize] = false;
+            work.par_iter().with_min_len(min_chunk).map(|&i| update(i as usize, dirs, fr)).collect_into_vec(&mut res);
         }
         changed_list.clear();
         let mut done = true;
@@ -223,7 +213,6 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             let i = i as usize;
             front.node_dir[i] = d;
             if cn {
-                changed[i] = true;
                 changed_list.push(i as u32);
             }
             done &= ch <= SMOOTH_TOL;

@@ -180,7 +180,27 @@ pub fn orient3d_filtered(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3])
 /// to the exact [`orient3d`]. Indices must be in range (panics otherwise, like slicing).
 #[inline]
 pub fn orient3d_all_positive(p: &[[f64; 3]], tets: &[[usize; 4]]) -> bool {
-    let Some(first) = p.first() else { return tets.is_empty() };
+    if p.is_empty() {
+        return tets.is_empty();
+    }
+    let eps = orient3d_semi_static_bound(p);
+    tets.iter().all(|t| {
+        let (a, b, c, d) = (&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]);
+        let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
+        let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
+        let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
+        orient3d_positive_with_bound([adx, ady, adz], [bdx, bdy, bdz], [cdx, cdy, cdz], eps, a, b, c, d)
+    })
+}
+
+/// The semi-static bound of [`orient3d_all_positive`] for the points `p`: for any four of
+/// them, Shewchuk's determinant of the differences to the fourth (as
+/// [`orient3d_positive_with_bound`] evaluates it) is within this bound of the exact one. NaN
+/// (every determinant then goes to the exact predicate) when `p` is empty, an extent is NaN or
+/// outside the range where the bound holds.
+#[inline]
+pub fn orient3d_semi_static_bound(p: &[[f64; 3]]) -> f64 {
+    let Some(first) = p.first() else { return f64::NAN };
     let (mut lo, mut hi) = (*first, *first);
     for q in p {
         for k in 0..3 {
@@ -198,23 +218,40 @@ pub fn orient3d_all_positive(p: &[[f64; 3]], tets: &[[usize; 4]]) -> bool {
     let e_hi = if ex > ey { ex } else { ey };
     let e_hi = if e_hi > ez { e_hi } else { ez };
     // NaN extents fail the range test: every determinant then goes to the exact predicate
-    let eps =
-        if e_lo >= O3D_FILTER_MIN && e_hi <= O3D_FILTER_MAX { O3D_SEMI_STATIC * (ex * ey * ez) } else { f64::NAN };
-    tets.iter().all(|t| {
-        let (a, b, c, d) = (&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]);
-        let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
-        let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
-        let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
-        // Shewchuk's expression (negative when d is on the positive side of a, b, c)
-        let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
-        if det < -eps {
-            true
-        } else if det > eps {
-            false
-        } else {
-            orient3d(a, b, c, d) == Sign::Positive
-        }
-    })
+    if e_lo >= O3D_FILTER_MIN && e_hi <= O3D_FILTER_MAX {
+        O3D_SEMI_STATIC * (ex * ey * ez)
+    } else {
+        f64::NAN
+    }
+}
+
+/// Whether [`orient3d`]`(a, b, c, d)` is `Positive`, exactly, given the differences
+/// `ad = a − d`, `bd = b − d`, `cd = c − d` (each computed as `x[k] − d[k]`) and a bound
+/// `eps` from [`orient3d_semi_static_bound`] of a point set containing the four points (NaN:
+/// always the exact predicate). For callers that share the differences between several
+/// tetrahedra of one cell.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn orient3d_positive_with_bound(
+    ad: [f64; 3],
+    bd: [f64; 3],
+    cd: [f64; 3],
+    eps: f64,
+    a: &[f64; 3],
+    b: &[f64; 3],
+    c: &[f64; 3],
+    d: &[f64; 3],
+) -> bool {
+    let ([adx, ady, adz], [bdx, bdy, bdz], [cdx, cdy, cdz]) = (ad, bd, cd);
+    // Shewchuk's expression (negative when d is on the positive side of a, b, c)
+    let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
+    if det < -eps {
+        true
+    } else if det > eps {
+        false
+    } else {
+        orient3d(a, b, c, d) == Sign::Positive
+    }
 }
 
 /// Exact in-circle test: `Positive` when `d` is strictly inside the circle through the

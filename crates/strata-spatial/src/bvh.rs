@@ -489,11 +489,7 @@ impl Bvh {
         let mut size = vec![0u32; nn];
         for i in (0..nn).rev() {
             let n = &self.nodes[i];
-            size[i] = if n.is_leaf() {
-                n.count
-            } else {
-                size[n.first as usize] + size[n.first as usize + 1]
-            };
+            size[i] = if n.is_leaf() { n.count } else { size[n.first as usize] + size[n.first as usize + 1] };
         }
         let mut stack: Vec<(u32, u32)> = Vec::with_capacity(STACK);
         for n in &self.nodes {
