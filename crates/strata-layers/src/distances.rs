@@ -43,17 +43,20 @@ pub fn compute_steps(front: &mut Front, geo: &FrontGeometry, m: u32, p: &Resolve
         } else {
             0.0
         };
-        log_a[i] = corner_factor(class, q, t.alpha_min, t.alpha_max).ln();
+        // ln(1) = +0 exactly (flat and saddle nodes, unclamped): skip the logarithm
+        let a = corner_factor(class, q, t.alpha_min, t.alpha_max);
+        log_a[i] = if a == 1.0 { 0.0 } else { a.ln() };
     }
     let mut next = log_a.clone();
+    let active: Vec<bool> = (0..nn).map(|i| front.is_active(i)).collect();
     for _ in 0..t.distance_smoothing_iters {
         for i in 0..nn {
-            if !front.is_active(i) {
+            if !active[i] {
                 continue;
             }
             let (mut s, mut c) = (0.0, 0usize);
             for j in front.node_nbrs.row(i) {
-                if front.is_active(j.idx()) {
+                if active[j.idx()] {
                     s += log_a[j.idx()];
                     c += 1;
                 }
@@ -69,7 +72,8 @@ pub fn compute_steps(front: &mut Front, geo: &FrontGeometry, m: u32, p: &Resolve
         if !front.is_active(i) {
             continue;
         }
-        let a = log_a[i].exp().clamp(t.alpha_min, t.alpha_max);
+        // exp(±0) = 1 exactly: skip the exponential where smoothing left α = 1
+        let a = if log_a[i] == 0.0 { 1.0 } else { log_a[i].exp() }.clamp(t.alpha_min, t.alpha_max);
         let h = a * grow * front.node_h0[i];
         front.node_step[i] = h;
         if h > p.transition_ratio * geo.spacing[i] {

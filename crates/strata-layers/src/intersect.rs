@@ -5,8 +5,9 @@
 //! the non-wall boundary triangles (symmetry planes included while layers cannot slide along
 //! them yet) (wall vertices mapped to their node, other
 //! vertices after the nodes). Each front face gets the box of its *swept volume* (old face ∪
-//! new face, inflated by the proximity radius of its nodes), the boundary triangles their own
-//! box, in one strata-spatial [`Bvh`] refitted before every check. The candidate pairs are
+//! new face) and of the segments of the moving nodes it owns grown by their proximity radius,
+//! each boundary triangle the box of its old and new position, in one strata-spatial [`Bvh`]
+//! refitted before every check: every test below needs a point of one box in the other. The candidate pairs are
 //! the pairs of overlapping boxes. Pairs of triangles sharing a vertex always overlap and are
 //! about six per face: they are fixed by the topology and read from lists built once (the
 //! pairs sharing an edge for the triangle–triangle test, per node the triangles next to its
@@ -382,54 +383,47 @@ impl IntersectionChecker {
         let ntris = self.tris.len();
         self.new_boxes.clear();
         self.new_boxes.resize(ntris, Aabb::EMPTY);
-        for f in 0..nf {
-            let t = self.tris[f];
-            let mv = t.iter().any(|&n| moving[n as usize]);
-            self.face_moves[f] = mv;
-            if mv {
-                let nb = Aabb::from_points(&tri_of(&self.points, t));
-                let mut r: f64 = 0.0;
-                for &n in &t {
-                    if moving[n as usize] {
-                        r = r.max(self.proximity * front.node_step[n as usize]);
-                    }
-                }
-                self.boxes[f] = self.old_boxes[f].union(&nb).inflated(r);
-                self.new_boxes[f] = nb;
-            } else {
-                self.boxes[f] = self.old_boxes[f];
-                self.new_boxes[f] = self.old_boxes[f];
-            }
-        }
-        for g in nf..ntris {
-            self.new_boxes[g] = Aabb::from_points(&tri_of(&self.points, self.tris[g]));
-        }
-        let Some(bvh) = self.bvh.as_mut() else { return };
-        if bvh.refit(&self.boxes).is_err() {
-            return;
-        }
-        // For each front face the moving nodes it owns.
-        let (pts, tris, owner) = (&self.points, &self.tris, &self.owner);
         // The owned nodes' data is copied in face order, next to the face: the narrow phase
         // then reads it with the face instead of gathering it by node id.
         self.own_start.clear();
         self.own.clear();
         self.own_box.clear();
+        let owner = &self.owner;
         for f in 0..nf {
+            let t = self.tris[f];
+            let mv = t.iter().any(|&n| moving[n as usize]);
+            self.face_moves[f] = mv;
             self.own_start.push(self.own.len() as u32);
             let mut ob = Aabb::EMPTY;
-            for &n in &tris[f] {
-                let i = n as usize;
-                if moving[i] && owner[i] == f as u32 {
-                    let (x, y) = (self.old_points[i], pts[i]);
-                    let seg = Aabb::from_points(&[x, y]);
-                    let r = self.proximity * front.node_step[i];
-                    let seg_r = seg.inflated(r.max(0.0));
-                    ob = ob.union(&seg_r);
-                    self.own.push(Owned { node: n, x, y, r, seg, seg_r });
+            if mv {
+                for &n in &t {
+                    let i = n as usize;
+                    if moving[i] && owner[i] == f as u32 {
+                        let (x, y) = (self.old_points[i], self.points[i]);
+                        let seg = Aabb::from_points(&[x, y]);
+                        let r = self.proximity * front.node_step[i];
+                        let seg_r = seg.inflated(r.max(0.0));
+                        ob = ob.union(&seg_r);
+                        self.own.push(Owned { node: n, x, y, r, seg, seg_r });
+                    }
                 }
+                let nb = Aabb::from_points(&tri_of(&self.points, t));
+                self.boxes[f] = self.old_boxes[f].union(&nb).union(&ob);
+                self.new_boxes[f] = nb;
+            } else {
+                self.boxes[f] = self.old_boxes[f];
+                self.new_boxes[f] = self.old_boxes[f];
             }
             self.own_box.push(ob);
+        }
+        for g in nf..ntris {
+            let nb = Aabb::from_points(&tri_of(&self.points, self.tris[g]));
+            self.new_boxes[g] = nb;
+            self.boxes[g] = self.old_boxes[g].union(&nb);
+        }
+        let Some(bvh) = self.bvh.as_mut() else { return };
+        if bvh.refit(&self.boxes).is_err() {
+            return;
         }
         self.own_start.push(self.own.len() as u32);
         let face_moves = &self.face_moves;

@@ -47,27 +47,33 @@ fn all_positive(p: &[[f64; 3]], tets: &[[usize; 4]]) -> bool {
 /// corners (the same differences, determinants and bound, so the same decisions).
 pub fn prism_valid(p: &[[f64; 3]; 6]) -> bool {
     let eps = orient3d_semi_static_bound(p);
-    let dv = |a: usize, d: usize| [p[a][0] - p[d][0], p[a][1] - p[d][1], p[a][2] - p[d][2]];
-    let r5 = [dv(0, 5), dv(1, 5), dv(2, 5), dv(3, 5), dv(4, 5)];
-    let r4 = [dv(0, 4), dv(1, 4), dv(2, 4), dv(3, 4)];
-    let r3 = [dv(0, 3), dv(1, 3), dv(2, 3)];
-    let pos = |r: &[[f64; 3]], t: [usize; 4]| {
-        orient3d_positive_with_bound(r[t[0]], r[t[1]], r[t[2]], eps, &p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]])
-    };
+    #[inline(always)]
+    fn dv(p: &[[f64; 3]; 6], a: usize, d: usize) -> [f64; 3] {
+        [p[a][0] - p[d][0], p[a][1] - p[d][1], p[a][2] - p[d][2]]
+    }
+    let r5 = [dv(p, 0, 5), dv(p, 1, 5), dv(p, 2, 5), dv(p, 3, 5), dv(p, 4, 5)];
+    let r4 = [dv(p, 0, 4), dv(p, 1, 4), dv(p, 2, 4), dv(p, 3, 4)];
+    let r3 = [dv(p, 0, 3), dv(p, 1, 3), dv(p, 2, 3)];
+    macro_rules! pos {
+        ($r:ident, $a:literal, $b:literal, $c:literal, $d:literal) => {
+            orient3d_positive_with_bound($r[$a], $r[$b], $r[$c], eps, &p[$a], &p[$b], &p[$c], &p[$d])
+        };
+    }
     // PRISM_SUBTETS, in its order
-    pos(&r3, [0, 1, 2, 3])
-        && pos(&r4, [0, 1, 2, 4])
-        && pos(&r5, [0, 1, 2, 5])
-        && pos(&r5, [0, 3, 1, 5])
-        && pos(&r5, [0, 4, 1, 5])
-        && pos(&r4, [0, 2, 3, 4])
-        && pos(&r5, [0, 4, 2, 5])
-        && pos(&r5, [0, 3, 4, 5])
-        && pos(&r4, [1, 2, 3, 4])
-        && pos(&r5, [1, 2, 3, 5])
-        && pos(&r5, [1, 3, 4, 5])
-        && pos(&r5, [2, 3, 4, 5])
+    pos!(r3, 0, 1, 2, 3)
+        && pos!(r4, 0, 1, 2, 4)
+        && pos!(r5, 0, 1, 2, 5)
+        && pos!(r5, 0, 3, 1, 5)
+        && pos!(r5, 0, 4, 1, 5)
+        && pos!(r4, 0, 2, 3, 4)
+        && pos!(r5, 0, 4, 2, 5)
+        && pos!(r5, 0, 3, 4, 5)
+        && pos!(r4, 1, 2, 3, 4)
+        && pos!(r5, 1, 2, 3, 5)
+        && pos!(r5, 1, 3, 4, 5)
+        && pos!(r5, 2, 3, 4, 5)
 }
+
 /// Exact validity of a pyramid in the `strata_mesh::cell::PYRAMID` numbering.
 pub fn pyramid_valid(p: &[[f64; 3]; 5]) -> bool {
     all_positive(p, &PYRAMID_SUBTETS)
