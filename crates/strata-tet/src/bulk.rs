@@ -136,7 +136,14 @@ fn orient_s(bounds: &StaticBounds, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: 
 /// The sign of `insphere` (strata convention) when the static filter certifies it. With
 /// `AVX`, the determinant is [`avx::insphere_det`] (the caller runs with AVX2 enabled).
 #[inline(always)]
-fn insphere_s<const AVX: bool>(bounds: &StaticBounds, pa: &Pt, pb: &Pt, pc: &Pt, pd: &Pt, e: &[f64; 3]) -> Option<Sign> {
+fn insphere_s<const AVX: bool>(
+    bounds: &StaticBounds,
+    pa: &Pt,
+    pb: &Pt,
+    pc: &Pt,
+    pd: &Pt,
+    e: &[f64; 3],
+) -> Option<Sign> {
     let (a, b, c, d) = (&pa.c, &pb.c, &pc.c, &pd.c);
     #[cfg(target_arch = "x86_64")]
     let det = if AVX {
@@ -807,7 +814,14 @@ impl Geo<'_> {
     /// True when tet `t` conflicts with `p`: inside its perturbed circumsphere (finite tet),
     /// or beyond / on the circle of its finite face (ghost tet), as in [`crate::delaunay`].
     #[inline(always)]
-    fn in_conflict<const AVX: bool>(&self, tv: &[[u32; 4]], tadj: &[[u32; 4]], t: usize, p: &[f64; 3], pi: u32) -> bool {
+    fn in_conflict<const AVX: bool>(
+        &self,
+        tv: &[[u32; 4]],
+        tadj: &[[u32; 4]],
+        t: usize,
+        p: &[f64; 3],
+        pi: u32,
+    ) -> bool {
         let v = &tv[t];
         // the kernel keeps the ghost vertex in slot 3 (the initial ghosts have it there and a
         // new tet keeps the slots of its old one), the others are tested for totality
