@@ -32,7 +32,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use rayon::prelude::*;
 use strata_mesh::geom::{cross, dot, sub};
-use strata_mesh::SurfaceMesh;
+use strata_mesh::{Csr, SurfaceMesh};
 use strata_predicates::{orient3d_filtered as orient3d, Sign};
 use strata_spatial::{
     closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, Bvh, TriBvh,
@@ -226,29 +226,16 @@ fn adjacent_pairs(
     num_points: usize,
     owner: &[u32],
 ) -> (Vec<EdgePair>, Vec<u32>, Vec<u32>) {
-    let mut deg = vec![0u32; num_points + 1];
-    for t in tris {
-        for &v in t {
-            deg[v as usize + 1] += 1;
-        }
-    }
-    for k in 0..num_points {
-        deg[k + 1] += deg[k];
-    }
-    let mut fill = deg.clone();
-    let mut inc = vec![0u32; deg[num_points] as usize];
-    for (k, t) in tris.iter().enumerate() {
-        for &v in t {
-            inc[fill[v as usize] as usize] = k as u32;
-            fill[v as usize] += 1;
-        }
-    }
+    // the triangles at each point, ascending
+    let inc = Csr::from_pairs(
+        num_points,
+        tris.iter().enumerate().flat_map(|(k, t)| t.iter().map(move |&v| (v as usize, k as u32))),
+    );
     // the triangles other than f sharing a vertex with f, ascending
     let adjacent = |f: usize, row: &mut Vec<u32>| {
         row.clear();
         for &v in &tris[f] {
-            let v = v as usize;
-            row.extend(inc[deg[v] as usize..deg[v + 1] as usize].iter().filter(|&&g| g as usize != f));
+            row.extend(inc.row(v as usize).iter().filter(|&&g| g as usize != f));
         }
         row.sort_unstable();
         row.dedup();
