@@ -172,6 +172,38 @@ pub fn orient3d_filtered(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3])
     }
 }
 
+/// Shewchuk's stage-A `orient3d` determinant of the differences `ad = a − d`, `bd = b − d`,
+/// `cd = c − d` (positive when `d` is on the negative side of `a, b, c` in strata's
+/// convention). The one expression behind the bound-taking filters below, so that their
+/// bounds (which assume exactly this evaluation order) hold for all of them.
+#[inline(always)]
+pub fn orient3d_det_of_differences(ad: [f64; 3], bd: [f64; 3], cd: [f64; 3]) -> f64 {
+    let ([adx, ady, adz], [bdx, bdy, bdz], [cdx, cdy, cdz]) = (ad, bd, cd);
+    adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady)
+}
+
+/// [`orient3d`] behind a caller's static bound: the sign of
+/// [`orient3d_det_of_differences`] when it clears `bound` (an error bound of that evaluation
+/// valid for the four points, e.g. from a bounding box of the whole point set), otherwise
+/// [`orient3d_filtered`]. Always the same sign as [`orient3d`]; an infinite or NaN `bound`
+/// always falls back.
+#[inline(always)]
+pub fn orient3d_with_static_bound(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], bound: f64) -> Sign {
+    let det = orient3d_det_of_differences(
+        [a[0] - d[0], a[1] - d[1], a[2] - d[2]],
+        [b[0] - d[0], b[1] - d[1], b[2] - d[2]],
+        [c[0] - d[0], c[1] - d[1], c[2] - d[2]],
+    );
+    // Shewchuk's sign is positive when d is below the plane: negate for ours.
+    if det > bound {
+        Sign::Negative
+    } else if -det > bound {
+        Sign::Positive
+    } else {
+        orient3d_filtered(a, b, c, d)
+    }
+}
+
 /// Whether [`orient3d`]`(p[t[0]], p[t[1]], p[t[2]], p[t[3]])` is `Positive` for every `t` in
 /// `tets` (e.g. the sub-tetrahedra of a cell with corners `p`); exact. One semi-static
 /// bound serves every determinant: any coordinate difference between points of `p` is at
@@ -242,9 +274,8 @@ pub fn orient3d_positive_with_bound(
     c: &[f64; 3],
     d: &[f64; 3],
 ) -> bool {
-    let ([adx, ady, adz], [bdx, bdy, bdz], [cdx, cdy, cdz]) = (ad, bd, cd);
     // Shewchuk's expression (negative when d is on the positive side of a, b, c)
-    let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
+    let det = orient3d_det_of_differences(ad, bd, cd);
     if det < -eps {
         true
     } else if det > eps {

@@ -34,7 +34,7 @@ use crate::filters::insphere_filter;
 use crate::hilbert::SplitMix;
 use crate::tds::*;
 use crate::TetError;
-use strata_predicates::orient3d_filtered;
+use strata_predicates::orient3d_with_static_bound;
 use strata_predicates::{insphere_sos, orient3d, Sign};
 
 /// [`Kernel::marks`]: a free slot.
@@ -110,27 +110,11 @@ impl StaticBounds {
     }
 }
 
-/// `orient3d` (strata convention) with the static filter in front of [`orient3d_filtered`].
+/// `orient3d` (strata convention) with the kernel's static filter in front of
+/// [`strata_predicates::orient3d_filtered`].
 #[inline(always)]
 fn orient_s(bounds: &StaticBounds, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
-    let adx = a[0] - d[0];
-    let bdx = b[0] - d[0];
-    let cdx = c[0] - d[0];
-    let ady = a[1] - d[1];
-    let bdy = b[1] - d[1];
-    let cdy = c[1] - d[1];
-    let adz = a[2] - d[2];
-    let bdz = b[2] - d[2];
-    let cdz = c[2] - d[2];
-    let det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) + cdz * (adx * bdy - bdx * ady);
-    // Shewchuk's sign is positive when d is below the plane: negate for ours.
-    if det > bounds.o3d {
-        Sign::Negative
-    } else if -det > bounds.o3d {
-        Sign::Positive
-    } else {
-        orient3d_filtered(a, b, c, d)
-    }
+    orient3d_with_static_bound(a, b, c, d, bounds.o3d)
 }
 
 /// The sign of `insphere` (strata convention) when the static filter certifies it. With
