@@ -417,7 +417,7 @@ impl IntersectionChecker {
         let pairs = &mut self.pairs;
         pairs.clear();
         let tris = &self.tris;
-        bvh.for_each_overlapping_pair_fast(|a, b| {
+        bvh.for_each_overlapping_pair(|a, b| {
             let am = (a as usize) < nf && face_moves[a as usize];
             let bm = (b as usize) < nf && face_moves[b as usize];
             if am || bm {

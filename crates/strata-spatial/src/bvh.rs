@@ -428,12 +428,6 @@ impl Bvh {
         }
     }
 
-    /// Calls `f(i, j)` once for every unordered pair of distinct primitives whose boxes overlap
-    /// (`i < j` not guaranteed: the order is the traversal's, deterministic).
-    pub fn for_each_overlapping_pair(&self, f: impl FnMut(u32, u32)) {
-        self.for_each_pair_within(0.0, f);
-    }
-
     /// Calls `f(i, j)` once for every unordered pair of distinct primitives whose boxes come
     /// within `margin` of each other ([`Aabb::overlaps_within`]); `margin = 0` is
     /// [`Bvh::for_each_overlapping_pair`]. A negative or NaN margin visits nothing.
@@ -475,12 +469,12 @@ impl Bvh {
         }
     }
 
-    /// Calls `f(i, j)` once for every unordered pair of distinct primitives whose boxes overlap:
-    /// the same pairs as [`Bvh::for_each_overlapping_pair`], in another deterministic order,
-    /// with less work per node pair. The pairs inside one subtree come from a linear pass over
+    /// Calls `f(i, j)` once for every unordered pair of distinct primitives whose boxes overlap
+    /// (`i < j` not guaranteed; the order is the traversal's, deterministic): the pairs of
+    /// [`Bvh::for_each_pair_within`] at margin 0, with less work per node pair. The pairs inside one subtree come from a linear pass over
     /// the nodes (a node's two children, a leaf's primitives); the two-subtree descent tests a
     /// child pair before pushing it and splits the subtree with more primitives.
-    pub fn for_each_overlapping_pair_fast(&self, mut f: impl FnMut(u32, u32)) {
+    pub fn for_each_overlapping_pair(&self, mut f: impl FnMut(u32, u32)) {
         let nn = self.nodes.len();
         if nn == 0 {
             return;

@@ -358,13 +358,13 @@ fn triangle_distance_and_pairs_within() {
     assert!(tb.pairs_within(-1.0).is_empty());
 }
 
-/// The faster self-overlap traversal reports exactly the pairs of the reference one, each once,
-/// on every build method, on random soups, identical boxes and after a refit.
+/// The self-overlap traversal reports exactly the brute-force pairs, each once, on every build
+/// method, on random soups, identical boxes and after a refit.
 #[test]
-fn fast_pair_traversal_matches_brute_force() {
+fn pair_traversal_matches_brute_force() {
     let sorted = |b: &Bvh| {
         let mut v = Vec::new();
-        b.for_each_overlapping_pair_fast(|i, j| v.push(if i < j { (i, j) } else { (j, i) }));
+        b.for_each_overlapping_pair(|i, j| v.push(if i < j { (i, j) } else { (j, i) }));
         let n = v.len();
         v.sort_unstable();
         v.dedup();
