@@ -2,8 +2,9 @@
 //!
 //! Faces are identified by their **vertex set** (sorted vertex ids), so a triangle never
 //! matches a quad. [`VolumeTopology::build`] buckets the cell faces by their smallest vertex
-//! (a counting sort over the points) and sorts each bucket by the full key: `O(n log d)` time
-//! for `n` faces and bucket size `d`, 8 bytes per face of scratch memory, deterministic.
+//! (a counting sort over the points) and sorts each bucket by the rest of the key (the other
+//! vertices, sorted, read straight from the typed cell arrays): `O(n log d)` time for `n` faces
+//! and bucket size `d`, 8 bytes per face of scratch memory, deterministic.
 //! Used by [`crate::check::check_volume`] and by face-based writers (owner/neighbour lists).
 
 use crate::cell::{descriptor, CellKind};
@@ -151,45 +152,143 @@ struct FaceBuckets {
     skipped_cells: Vec<CellRef>,
 }
 
-fn bucket_faces(mesh: &VolumeMesh) -> FaceBuckets {
-    let np = mesh.points.len();
-    let kinds = [CellKind::Tet, CellKind::Pyramid, CellKind::Prism, CellKind::Hex];
-    let mut skipped_cells = Vec::new();
-    let in_range = |vs: &[VertexId]| vs.iter().all(|v| v.idx() < np);
-    // Pass 1: count faces per bucket (smallest vertex of the face).
-    let mut offsets = vec![0u64; np + 1];
-    let for_faces = |visit: &mut dyn FnMut(u64, u32)| {
-        let mut g: u64 = 0;
-        for kind in kinds {
-            let d = descriptor(kind);
-            for i in 0..mesh.num_cells_of(kind) {
-                let c = CellRef { kind, index: i as u32 };
-                let vs = mesh.try_cell_vertices(c).unwrap_or(&[]);
-                if in_range(vs) {
-                    for (lf, f) in d.faces.iter().enumerate() {
-                        let m = f.iter().map(|&lv| vs[lv].0).min().unwrap_or(0);
-                        visit((g << 3) | lf as u64, m);
-                    }
-                }
-                g += 1;
-            }
+/// Typed access to the cells of a mesh by global index, for the face passes: the cell arrays
+/// and the descriptor's face tables read directly (no per-face kind dispatch through
+/// [`VolumeMesh::cell_at`] and [`cell_face_vertices`]).
+struct FaceReader<'a> {
+    mesh: &'a VolumeMesh,
+    /// Global index where each kind's cells end (tets, pyramids, prisms, hexes).
+    ends: [usize; 4],
+}
+
+/// The four kinds in global cell order.
+const KINDS: [CellKind; 4] = [CellKind::Tet, CellKind::Pyramid, CellKind::Prism, CellKind::Hex];
+
+impl<'a> FaceReader<'a> {
+    fn new(mesh: &'a VolumeMesh) -> Self {
+        let mut ends = [0usize; 4];
+        let mut acc = 0;
+        for (k, kind) in KINDS.into_iter().enumerate() {
+            acc += mesh.num_cells_of(kind);
+            ends[k] = acc;
         }
+        FaceReader { mesh, ends }
+    }
+
+    /// The cell at global index `g`, its kind's slot in [`KINDS`] and its vertices.
+    #[inline]
+    fn cell(&self, g: usize) -> Option<(usize, u32, &'a [VertexId])> {
+        let m = self.mesh;
+        let (k, base) = if g < self.ends[0] {
+            (0, 0)
+        } else if g < self.ends[1] {
+            (1, self.ends[0])
+        } else if g < self.ends[2] {
+            (2, self.ends[1])
+        } else if g < self.ends[3] {
+            (3, self.ends[2])
+        } else {
+            return None;
+        };
+        let i = g - base;
+        let vs: &[VertexId] = match k {
+            0 => &m.tets[i],
+            1 => &m.pyramids[i],
+            2 => &m.prisms[i],
+            _ => &m.hexes[i],
+        };
+        Some((k, i as u32, vs))
+    }
+
+    /// The use of face `e` (`(global cell << 3) | local face`).
+    #[inline]
+    fn cell_face(&self, e: u64) -> CellFace {
+        let cell = match self.cell((e >> 3) as usize) {
+            Some((k, index, _)) => CellRef { kind: KINDS[k], index },
+            None => CellRef { kind: CellKind::Tet, index: u32::MAX },
+        };
+        CellFace { cell, local_face: (e & 7) as u8 }
+    }
+
+    /// The sorted vertex key of face `e` without its smallest vertex, packed as
+    /// `k1 << 64 | k2 << 32 | k3` (`k3 = u32::MAX` for a triangle); ordering these equals
+    /// ordering the [`FaceKey`]s of faces with the same smallest vertex. `u128::MAX` for an
+    /// out-of-range entry (never produced by [`bucket_faces`]).
+    #[inline]
+    fn rest_key(&self, e: u64) -> u128 {
+        let Some((k, _, vs)) = self.cell((e >> 3) as usize) else { return u128::MAX };
+        let Some(f) = descriptor(KINDS[k]).faces.get((e & 7) as usize) else { return u128::MAX };
+        let mut key = [u32::MAX; 4];
+        for (slot, &lv) in key.iter_mut().zip(f.iter()) {
+            *slot = vs.get(lv).map_or(u32::MAX, |v| v.0);
+        }
+        sort4(&mut key);
+        (u128::from(key[1]) << 64) | (u128::from(key[2]) << 32) | u128::from(key[3])
+    }
+}
+
+/// Sorts four ids (a five-comparator network).
+#[inline]
+fn sort4(k: &mut [u32; 4]) {
+    let mut cswap = |i: usize, j: usize| {
+        let (a, b) = (k[i], k[j]);
+        k[i] = a.min(b);
+        k[j] = a.max(b);
     };
-    for_faces(&mut |_, m| offsets[m as usize + 1] += 1);
-    for kind in kinds {
-        for i in 0..mesh.num_cells_of(kind) {
-            let c = CellRef { kind, index: i as u32 };
-            if !in_range(mesh.try_cell_vertices(c).unwrap_or(&[])) {
-                skipped_cells.push(c);
+    cswap(0, 1);
+    cswap(2, 3);
+    cswap(0, 2);
+    cswap(1, 3);
+    cswap(1, 2);
+}
+
+/// Calls `visit(global cell << 3 | local face, smallest vertex)` for every face of every cell
+/// whose vertex ids are all below `np`, in global cell order; returns the other cells.
+fn for_each_face_in_range(mesh: &VolumeMesh, np: usize, mut visit: impl FnMut(u64, u32)) -> Vec<CellRef> {
+    fn kind_faces<const N: usize>(
+        cells: &[[VertexId; N]],
+        kind: CellKind,
+        g0: u64,
+        np: usize,
+        skipped: &mut Vec<CellRef>,
+        visit: &mut impl FnMut(u64, u32),
+    ) {
+        let faces = descriptor(kind).faces;
+        for (i, c) in cells.iter().enumerate() {
+            if c.iter().any(|v| v.idx() >= np) {
+                skipped.push(CellRef { kind, index: i as u32 });
+                continue;
+            }
+            let g = (g0 + i as u64) << 3;
+            for (lf, f) in faces.iter().enumerate() {
+                let m = f.iter().map(|&lv| c[lv].0).min().unwrap_or(0);
+                visit(g | lf as u64, m);
             }
         }
     }
+    let mut skipped = Vec::new();
+    let mut g0 = 0u64;
+    kind_faces(&mesh.tets, CellKind::Tet, g0, np, &mut skipped, &mut visit);
+    g0 += mesh.tets.len() as u64;
+    kind_faces(&mesh.pyramids, CellKind::Pyramid, g0, np, &mut skipped, &mut visit);
+    g0 += mesh.pyramids.len() as u64;
+    kind_faces(&mesh.prisms, CellKind::Prism, g0, np, &mut skipped, &mut visit);
+    g0 += mesh.prisms.len() as u64;
+    kind_faces(&mesh.hexes, CellKind::Hex, g0, np, &mut skipped, &mut visit);
+    skipped
+}
+
+fn bucket_faces(mesh: &VolumeMesh) -> FaceBuckets {
+    let np = mesh.points.len();
+    // Pass 1: count faces per bucket (smallest vertex of the face).
+    let mut offsets = vec![0u64; np + 1];
+    let skipped_cells = for_each_face_in_range(mesh, np, |_, m| offsets[m as usize + 1] += 1);
     for i in 0..np {
         offsets[i + 1] += offsets[i];
     }
     let mut fill: Vec<u64> = offsets[..np].to_vec();
     let mut entries = vec![0u64; offsets[np] as usize];
-    for_faces(&mut |e, m| {
+    for_each_face_in_range(mesh, np, |e, m| {
         entries[fill[m as usize] as usize] = e;
         fill[m as usize] += 1;
     });
@@ -198,17 +297,10 @@ fn bucket_faces(mesh: &VolumeMesh) -> FaceBuckets {
 
 /// Visits the faces of buckets `vs` in order (see [`visit_faces`]).
 fn visit_buckets(mesh: &VolumeMesh, b: &FaceBuckets, vs: std::ops::Range<usize>, visit: &mut dyn FnMut(&[CellFace])) {
-    let decode = |e: u64| -> CellFace {
-        let cell = mesh.cell_at((e >> 3) as usize).unwrap_or(CellRef { kind: CellKind::Tet, index: u32::MAX });
-        CellFace { cell, local_face: (e & 7) as u8 }
-    };
-    let key_of = |e: u64| -> FaceKey {
-        match cell_face_vertices(mesh, decode(e)) {
-            Some((vs, n)) => face_key(&vs[..n]),
-            None => [u32::MAX; 4],
-        }
-    };
-    let mut bucket: Vec<(FaceKey, u64)> = Vec::new();
+    let reader = FaceReader::new(mesh);
+    // (key without the bucket's vertex, entry): entries are in global cell order within a
+    // bucket, so sorting by (key, entry) keeps the uses of a face in global cell order
+    let mut bucket: Vec<(u128, u64)> = Vec::new();
     let mut row: Vec<CellFace> = Vec::new();
     for v in vs {
         let (lo, hi) = (b.offsets[v] as usize, b.offsets[v + 1] as usize);
@@ -216,7 +308,7 @@ fn visit_buckets(mesh: &VolumeMesh, b: &FaceBuckets, vs: std::ops::Range<usize>,
             continue;
         }
         bucket.clear();
-        bucket.extend(b.entries[lo..hi].iter().map(|&e| (key_of(e), e)));
+        bucket.extend(b.entries[lo..hi].iter().map(|&e| (reader.rest_key(e), e)));
         bucket.sort_unstable();
         let mut i = 0;
         while i < bucket.len() {
@@ -225,7 +317,7 @@ fn visit_buckets(mesh: &VolumeMesh, b: &FaceBuckets, vs: std::ops::Range<usize>,
                 j += 1;
             }
             row.clear();
-            row.extend(bucket[i..j].iter().map(|&(_, e)| decode(e)));
+            row.extend(bucket[i..j].iter().map(|&(_, e)| reader.cell_face(e)));
             visit(&row);
             i = j;
         }
@@ -262,6 +354,60 @@ mod tests {
         assert!(!is_reversed_cycle(&a, &[v(2), v(3), v(4), v(1)]));
         assert!(!is_reversed_cycle(&a, &[v(1), v(3), v(2), v(4)]));
         assert_eq!(face_key(&[v(5), v(1), v(3)]), [1, 3, 5, u32::MAX]);
+    }
+
+    /// The bucketed face pass groups the uses exactly as a map from [`face_key`] does, on a
+    /// mixed mesh of every kind with shared triangles and quads, a degenerate cell and an
+    /// out-of-range cell; groups in key order within a bucket, uses in global cell order.
+    #[test]
+    fn face_pass_matches_a_key_map() {
+        use std::collections::BTreeMap;
+        let v = |i: u32| VertexId(i);
+        let mut m = VolumeMesh { points: vec![[0.0; 3]; 40], ..Default::default() };
+        let mut s = 12345u64;
+        let mut rnd = |n: u32| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 33) % n as u64) as u32
+        };
+        for _ in 0..60 {
+            m.tets.push([v(rnd(12)), v(rnd(12)), v(rnd(12)), v(rnd(12))]);
+        }
+        for _ in 0..30 {
+            m.pyramids.push([v(rnd(12)), v(rnd(12)), v(rnd(12)), v(rnd(12)), v(rnd(12))]);
+            m.prisms.push([v(rnd(12)), v(rnd(12)), v(rnd(12)), v(rnd(12)), v(rnd(12)), v(rnd(12))]);
+            m.hexes.push([
+                v(rnd(12)),
+                v(rnd(12)),
+                v(rnd(12)),
+                v(rnd(12)),
+                v(rnd(12)),
+                v(rnd(12)),
+                v(rnd(12)),
+                v(rnd(12)),
+            ]);
+        }
+        m.tets.push([v(1), v(2), v(3), v(99)]);
+        let mut want: BTreeMap<FaceKey, Vec<CellFace>> = BTreeMap::new();
+        let mut want_skipped = Vec::new();
+        for c in m.cells() {
+            if m.cell_vertices(c).iter().any(|x| x.idx() >= m.points.len()) {
+                want_skipped.push(c);
+                continue;
+            }
+            for lf in 0..descriptor(c.kind).faces.len() {
+                let cf = CellFace { cell: c, local_face: lf as u8 };
+                let (vs, n) = cell_face_vertices(&m, cf).unwrap();
+                want.entry(face_key(&vs[..n])).or_default().push(cf);
+            }
+        }
+        let mut got = Vec::new();
+        let skipped = visit_faces(&m, |uses| {
+            let (vs, n) = cell_face_vertices(&m, uses[0]).unwrap();
+            got.push((face_key(&vs[..n]), uses.to_vec()));
+        });
+        assert_eq!(skipped, want_skipped);
+        let want: Vec<(FaceKey, Vec<CellFace>)> = want.into_iter().collect();
+        assert_eq!(got, want);
     }
 
     #[test]
