@@ -25,8 +25,10 @@ use crate::flips::edge_key;
 use crate::hilbert::brio_order;
 use crate::recover::Constraints;
 use crate::tds::*;
+use crate::filters::insphere_filter;
 use crate::{TetError, TetParams};
 use rustc_hash::FxHashSet;
+use strata_predicates::{insphere_sos, orient3d_filtered, Sign};
 
 /// Nodal sizes of the surface vertices (0 for vertices without a usable edge).
 pub fn surface_sizes(points: &[[f64; 3]], tris: &[[u32; 3]], n: usize, short_ratio: f64) -> Vec<f64> {
@@ -240,6 +242,261 @@ impl PointGrid {
             }
         }
         false
+    }
+}
+
+/// Local vertex numbers of a cavity boundary above this go to the hash table of [`Inserter`]
+/// instead of the directed edge table of [`Lean`] (`MAX_LOCAL^2` entries).
+const LOCAL_BITS: u32 = 6;
+const MAX_LOCAL: u32 = 1 << LOCAL_BITS;
+const ETAB_LEN: usize = 1 << (2 * LOCAL_BITS);
+
+/// Index of the directed edge between local vertices `a` and `b` (both `< MAX_LOCAL`).
+#[inline(always)]
+fn etab_index(a: u32, b: u32) -> usize {
+    (((a as usize) << LOCAL_BITS) | b as usize) & (ETAB_LEN - 1)
+}
+
+/// The constrained Bowyer–Watson insertion of one refinement point, leaner than the general
+/// [`Tetrahedralization::find_cavity`] / [`Tetrahedralization::commit_cavity`] pair it mirrors
+/// (same search order, same conflict tests, same new tets in the same slots, same links,
+/// same `vertex_tet` updates: the same mesh, slot for slot):
+///
+/// * the search tests interior tets by the inlined insphere filter directly (a finite tet
+///   needs no ghost test; exterior tets and constrained faces stop it, as there);
+/// * the cavity is star-shaped from `p` when every boundary face sees `p` strictly (the test
+///   of `repair_cavity`'s first pass); then it is filled at once, the new tets linked through
+///   a table of directed boundary edges over small local vertex numbers (no hashing; each
+///   edge of the closed, oriented boundary appears once in each direction), as in
+///   [`crate::bulk`]. A cavity that is not star-shaped (rare) is handed to the general pair,
+///   whose repair shrinks it.
+#[derive(Default)]
+struct Lean {
+    cavity: Vec<u32>,
+    stack: Vec<u32>,
+    /// The boundary faces in fill order: the new tet (the cavity tet with slot `f` replaced by
+    /// the point), the outer face, `f`, constrained.
+    bnd: Vec<([u32; 4], u32, u8, bool)>,
+    /// Local numbers of the boundary faces' vertices (in [`FACE_VERTS`] order).
+    loc: Vec<[u32; 3]>,
+    new_tets: Vec<u32>,
+    etab: Vec<u32>,
+    /// Per-vertex stamp and local number of the current boundary.
+    vstamp: Vec<u32>,
+    vloc: Vec<u32>,
+    stamp: u32,
+    /// The `(in cavity, rejected)` marks of the last search.
+    marks: (u32, u32),
+}
+
+impl Lean {
+    /// True when tet `u` conflicts with `p` (id `pi`), as [`Tetrahedralization::in_conflict`].
+    #[inline(always)]
+    fn conflict(tds: &Tetrahedralization, u: u32, p: &[f64; 3], pi: u32) -> bool {
+        let v = tds.tet_v[u as usize];
+        if v[0].max(v[1]).max(v[2]).max(v[3]) == GHOST {
+            return tds.in_conflict(u, p, pi);
+        }
+        let q = |i: usize| &tds.points[v[i] as usize];
+        let s = match insphere_filter(q(0), q(1), q(2), q(3), p) {
+            Some(s) => s,
+            None => {
+                let id = |x: u32| if tds.sos_ids.is_empty() { x } else { tds.sos_ids[x as usize] };
+                insphere_sos(q(0), q(1), q(2), q(3), p, id(v[0]), id(v[1]), id(v[2]), id(v[3]), id(pi))
+            }
+        };
+        s == Sign::Positive
+    }
+
+    /// The conflict region of `pi` from `t0` (constrained mode), as
+    /// [`Tetrahedralization::find_cavity`]: `visit` on each tet as it joins (false abandons).
+    fn search<F: FnMut(&Tetrahedralization, u32) -> bool>(
+        &mut self,
+        tds: &mut Tetrahedralization,
+        pi: u32,
+        t0: u32,
+        ins: &mut Inserter,
+        visit: &mut F,
+    ) -> bool {
+        let p = tds.points[pi as usize];
+        let in_cav = tds.new_mark();
+        let rejected = tds.new_mark();
+        self.marks = (in_cav, rejected);
+        self.cavity.clear();
+        self.stack.clear();
+        if !visit(tds, t0) {
+            return false;
+        }
+        tds.mark[t0 as usize] = in_cav;
+        self.cavity.push(t0);
+        self.stack.push(t0);
+        while let Some(t) = self.stack.pop() {
+            let (adj, fl) = (tds.tet_adj[t as usize], tds.tet_flags[t as usize]);
+            for f in 0..4 {
+                if fl & (1 << f) != 0 {
+                    continue;
+                }
+                let u = ptet(adj[f]);
+                let mu = tds.mark[u as usize];
+                if mu == in_cav || mu == rejected {
+                    continue;
+                }
+                if tds.tet_flags[u as usize] & FLAG_EXTERIOR != 0 {
+                    tds.mark[u as usize] = rejected;
+                    continue;
+                }
+                ins.num_conflict_tests += 1;
+                if Self::conflict(tds, u, &p, pi) {
+                    if !visit(tds, u) {
+                        return false;
+                    }
+                    tds.mark[u as usize] = in_cav;
+                    self.cavity.push(u);
+                    self.stack.push(u);
+                } else {
+                    tds.mark[u as usize] = rejected;
+                }
+            }
+        }
+        true
+    }
+
+    /// Inserts `pi` into the region of the last [`Self::search`] (from `t0`): `Ok(true)` with
+    /// the new tets in `self.new_tets`, `Ok(false)` (mesh unchanged) when `t0` would have to
+    /// go, as [`Tetrahedralization::commit_cavity`].
+    fn commit(&mut self, tds: &mut Tetrahedralization, pi: u32, t0: u32, ins: &mut Inserter) -> Result<bool, TetError> {
+        let in_cav = self.marks.0;
+        self.bnd.clear();
+        let mut star = true;
+        'scan: for &t in &self.cavity {
+            let v = tds.tet_v[t as usize];
+            if v.contains(&GHOST) {
+                star = false;
+                break;
+            }
+            let (adj, fl) = (tds.tet_adj[t as usize], tds.tet_flags[t as usize]);
+            for f in 0..4 {
+                let q = adj[f];
+                if tds.mark[ptet(q) as usize] == in_cav {
+                    continue;
+                }
+                let w: [u32; 4] = std::array::from_fn(|k| if k == f { pi } else { v[k] });
+                let c = |k: usize| &tds.points[w[k] as usize];
+                if orient3d_filtered(c(0), c(1), c(2), c(3)) != Sign::Positive {
+                    star = false;
+                    break 'scan;
+                }
+                self.bnd.push((w, q, f as u8, fl & (1 << f) != 0));
+            }
+        }
+        if !star {
+            // the general path: the same region again, repaired
+            if !tds.find_cavity(pi, t0, ins, true, &mut |_, _| true) || !tds.commit_cavity(pi, t0, ins, true)? {
+                return Ok(false);
+            }
+            self.new_tets.clear();
+            self.new_tets.extend_from_slice(ins.new_tets());
+            return Ok(true);
+        }
+        ins.num_cavity_tets += self.cavity.len() as u64;
+        for &t in &self.cavity {
+            tds.release(t);
+        }
+        // local numbers of the boundary vertices
+        if self.vstamp.len() < tds.points.len() {
+            self.vstamp.resize(tds.points.len(), 0);
+            self.vloc.resize(tds.points.len(), 0);
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.vstamp.iter_mut().for_each(|x| *x = 0);
+            self.stamp = 1;
+        }
+        let stamp = self.stamp;
+        let mut nloc = 0u32;
+        self.loc.clear();
+        for &(w, _, f, _) in &self.bnd {
+            let fv = FACE_VERTS[f as usize];
+            let l = fv.map(|k| {
+                let x = w[k] as usize;
+                if self.vstamp[x] != stamp {
+                    self.vstamp[x] = stamp;
+                    self.vloc[x] = nloc;
+                    nloc += 1;
+                }
+                self.vloc[x]
+            });
+            self.loc.push(l);
+        }
+        // the new tets, in the order and slots of `fill_cavity`
+        self.new_tets.clear();
+        for &(w, q, f, cons) in &self.bnd {
+            let nt = tds.alloc(w)?;
+            tds.mark[nt as usize] = 0;
+            tds.link(nt, f as usize, ptet(q), pface(q));
+            if cons {
+                tds.tet_flags[nt as usize] |= 1 << f;
+            }
+            for &x in &w {
+                tds.vertex_tet[x as usize] = nt;
+            }
+            self.new_tets.push(nt);
+        }
+        // the faces through pi: the edge (fv[i], fv[i + 1]) of the boundary face lies on the
+        // new tet's face opposite fv[i + 2]; its neighbour has the reverse directed edge
+        if nloc <= MAX_LOCAL {
+            if self.etab.len() != ETAB_LEN {
+                self.etab = vec![NONE; ETAB_LEN];
+            }
+            let mut open = 0i64;
+            let mut dup = false;
+            for (k, &(_, _, f, _)) in self.bnd.iter().enumerate() {
+                let nt = self.new_tets[k];
+                let fv = FACE_VERTS[f as usize];
+                let l = self.loc[k];
+                for i in 0..3 {
+                    let (a, b) = (l[i], l[(i + 1) % 3]);
+                    let j = fv[(i + 2) % 3];
+                    let r = etab_index(b, a);
+                    let other = self.etab[r];
+                    if other != NONE {
+                        self.etab[r] = NONE;
+                        open -= 1;
+                        tds.link(nt, j, ptet(other), pface(other));
+                    } else {
+                        let e = &mut self.etab[etab_index(a, b)];
+                        dup |= *e != NONE;
+                        *e = pack(nt, j);
+                        open += 1;
+                    }
+                }
+            }
+            if open != 0 || dup {
+                self.etab.iter_mut().for_each(|e| *e = NONE);
+                return Err(TetError::Internal("cavity boundary is not a closed surface"));
+            }
+        } else {
+            ins.edge_map.clear(self.bnd.len() * 3 / 2 + 8);
+            for (k, &(w, _, f, _)) in self.bnd.iter().enumerate() {
+                let nt = self.new_tets[k];
+                for j in 0..4 {
+                    if j == f as usize {
+                        continue;
+                    }
+                    let (a, b) = other_two(f as usize, j);
+                    let (x, y) = (w[a], w[b]);
+                    let key = if x < y { ((x as u64) << 32) | y as u64 } else { ((y as u64) << 32) | x as u64 };
+                    if let Some(other) = ins.edge_map.take_or_insert(key, pack(nt, j)) {
+                        tds.link(nt, j, ptet(other), pface(other));
+                    }
+                }
+            }
+            if !ins.edge_map.is_empty() {
+                return Err(TetError::Internal("cavity boundary is not a closed surface"));
+            }
+        }
+        ins.hint = *self.new_tets.last().unwrap_or(&ins.hint);
+        Ok(true)
     }
 }
 
@@ -458,6 +715,7 @@ pub fn refine(
     }
     let mut vseen = vec![0u32; tds.points.len()];
     let mut stamp = 0u32;
+    let mut lean = Lean::default();
     // interior points present now (recovery Steiner points in the domain)
     let mut grid = PointGrid::new();
     {
@@ -634,7 +892,7 @@ pub fn refine(
                 upper_site: NONE,
                 lower: 0.0,
             };
-            let found = tds.find_cavity(id, t0, ins, true, &mut |tds, t| scan.visit(tds, t));
+            let found = lean.search(tds, id, t0, ins, &mut |tds, t| scan.visit(tds, t));
             let hq = if found {
                 let (dv, df, upper, lower) = (scan.dv2.sqrt(), scan.df, scan.upper, scan.lower);
                 if dv >= EXCLUSION * lower && df >= FACE_EXCLUSION * lower {
@@ -652,8 +910,8 @@ pub fn refine(
                 tds.vertex_tet.pop();
                 continue;
             };
-            if tds.commit_cavity(id, t0, ins, true)? {
-                next_fresh.extend_from_slice(ins.new_tets());
+            if lean.commit(tds, id, t0, ins)? {
+                next_fresh.extend_from_slice(&lean.new_tets);
                 grid.insert(&p, hq);
                 h.push(hq);
                 owner.push(o);
