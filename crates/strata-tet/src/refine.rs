@@ -21,11 +21,11 @@
 //! sites owning the region's vertices give (mostly the value itself).
 
 use crate::delaunay::{Inserter, Location};
+use crate::filters::insphere_filter;
 use crate::flips::edge_key;
 use crate::hilbert::brio_order;
 use crate::recover::Constraints;
 use crate::tds::*;
-use crate::filters::insphere_filter;
 use crate::{TetError, TetParams};
 use rustc_hash::FxHashSet;
 use strata_predicates::{insphere_sos, orient3d_filtered, Sign};
@@ -90,7 +90,7 @@ struct CavityScan<'a> {
 }
 
 impl CavityScan<'_> {
-    #[inline]
+    #[inline(never)]
     fn visit(&mut self, tds: &Tetrahedralization, t: u32) -> bool {
         let p = &self.p;
         for &x in &tds.tet_v[t as usize] {
@@ -211,6 +211,7 @@ impl PointGrid {
 
     /// True when a point of size in `[hlo, hhi]` lies strictly closer than `r` to `p` (also
     /// true for some other points closer than `r`).
+    #[inline(never)]
     fn any_within(&self, p: &[f64; 3], r: f64, hlo: f64, hhi: f64) -> bool {
         if r.is_nan() || r <= 0.0 || self.levels.0 > self.levels.1 {
             return false;
@@ -282,8 +283,7 @@ struct Lean {
     new_tets: Vec<u32>,
     etab: Vec<u32>,
     /// Per-vertex stamp and local number of the current boundary.
-    vstamp: Vec<u32>,
-    vloc: Vec<u32>,
+    vloc: Vec<(u32, u32)>,
     stamp: u32,
     /// The `(in cavity, rejected)` marks of the last search.
     marks: (u32, u32),
@@ -310,6 +310,8 @@ impl Lean {
 
     /// The conflict region of `pi` from `t0` (constrained mode), as
     /// [`Tetrahedralization::find_cavity`]: `visit` on each tet as it joins (false abandons).
+    // (the four functions not inlined here have their own profile entries: callgrind)
+    #[inline(never)]
     fn search<F: FnMut(&Tetrahedralization, u32) -> bool>(
         &mut self,
         tds: &mut Tetrahedralization,
@@ -330,6 +332,7 @@ impl Lean {
         tds.mark[t0 as usize] = in_cav;
         self.cavity.push(t0);
         self.stack.push(t0);
+        let mut tests = 0u64;
         while let Some(t) = self.stack.pop() {
             let (adj, fl) = (tds.tet_adj[t as usize], tds.tet_flags[t as usize]);
             for f in 0..4 {
@@ -345,9 +348,10 @@ impl Lean {
                     tds.mark[u as usize] = rejected;
                     continue;
                 }
-                ins.num_conflict_tests += 1;
+                tests += 1;
                 if Self::conflict(tds, u, &p, pi) {
                     if !visit(tds, u) {
+                        ins.num_conflict_tests += tests;
                         return false;
                     }
                     tds.mark[u as usize] = in_cav;
@@ -358,15 +362,29 @@ impl Lean {
                 }
             }
         }
+        ins.num_conflict_tests += tests;
         true
     }
 
     /// Inserts `pi` into the region of the last [`Self::search`] (from `t0`): `Ok(true)` with
     /// the new tets in `self.new_tets`, `Ok(false)` (mesh unchanged) when `t0` would have to
     /// go, as [`Tetrahedralization::commit_cavity`].
+    #[inline(never)]
     fn commit(&mut self, tds: &mut Tetrahedralization, pi: u32, t0: u32, ins: &mut Inserter) -> Result<bool, TetError> {
         let in_cav = self.marks.0;
         self.bnd.clear();
+        self.loc.clear();
+        // local numbers of the boundary vertices, given as the faces are collected
+        if self.vloc.len() < tds.points.len() {
+            self.vloc.resize(tds.points.len(), (0, 0));
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.vloc.iter_mut().for_each(|x| *x = (0, 0));
+            self.stamp = 1;
+        }
+        let stamp = self.stamp;
+        let mut nloc = 0u32;
         let mut star = true;
         'scan: for &t in &self.cavity {
             let v = tds.tet_v[t as usize];
@@ -387,6 +405,17 @@ impl Lean {
                     break 'scan;
                 }
                 self.bnd.push((w, q, f as u8, fl & (1 << f) != 0));
+                let fv = FACE_VERTS[f];
+                let mut l = [0u32; 3];
+                for i in 0..3 {
+                    let e = &mut self.vloc[w[fv[i]] as usize];
+                    if e.0 != stamp {
+                        *e = (stamp, nloc);
+                        nloc += 1;
+                    }
+                    l[i] = e.1;
+                }
+                self.loc.push(l);
             }
         }
         if !star {
@@ -402,36 +431,18 @@ impl Lean {
         for &t in &self.cavity {
             tds.release(t);
         }
-        // local numbers of the boundary vertices
-        if self.vstamp.len() < tds.points.len() {
-            self.vstamp.resize(tds.points.len(), 0);
-            self.vloc.resize(tds.points.len(), 0);
-        }
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.vstamp.iter_mut().for_each(|x| *x = 0);
-            self.stamp = 1;
-        }
-        let stamp = self.stamp;
-        let mut nloc = 0u32;
-        self.loc.clear();
-        for &(w, _, f, _) in &self.bnd {
-            let fv = FACE_VERTS[f as usize];
-            let l = fv.map(|k| {
-                let x = w[k] as usize;
-                if self.vstamp[x] != stamp {
-                    self.vstamp[x] = stamp;
-                    self.vloc[x] = nloc;
-                    nloc += 1;
-                }
-                self.vloc[x]
-            });
-            self.loc.push(l);
-        }
-        // the new tets, in the order and slots of `fill_cavity`
+        // the new tets, in the order and slots of `fill_cavity` (`Tetrahedralization::alloc`)
         self.new_tets.clear();
         for &(w, q, f, cons) in &self.bnd {
-            let nt = tds.alloc(w)?;
+            let nt = match tds.free.pop() {
+                Some(nt) => {
+                    let i = nt as usize;
+                    tds.tet_v[i] = w;
+                    tds.tet_flags[i] = 0;
+                    nt
+                }
+                None => tds.alloc(w)?,
+            };
             tds.mark[nt as usize] = 0;
             tds.link(nt, f as usize, ptet(q), pface(q));
             if cons {
@@ -625,17 +636,27 @@ impl SizeField {
         // so only sites that may win are evaluated, by the exact expression
         let s2 = self.slope * self.slope;
         let beyond = |gap: f64, d2: f64| gap <= 0.0 || s2 * d2 >= gap * gap * (1.0 + PRUNE_SLACK);
-        let mut stack: [u32; 96] = [0; 96];
-        let mut sp = 1usize;
-        while sp > 0 {
-            sp -= 1;
-            let n = stack[sp] as usize;
-            let node = &self.nodes[n];
+        // depth first, nearer child first: the nearer child is visited next without a trip
+        // through the stack, the farther one waits there with its box distance (each box
+        // distance is computed once)
+        let mut stack = [(0u32, 0.0f64); 64];
+        let mut sp = 0usize;
+        let mut cur = Some((0u32, self.box_dist2(0, x)));
+        loop {
+            let (n, d2) = match cur.take() {
+                Some(c) => c,
+                None if sp > 0 => {
+                    sp -= 1;
+                    stack[sp]
+                }
+                None => break,
+            };
+            let node = &self.nodes[n as usize];
             // (again: the best may have dropped since it was pushed)
-            if beyond(best - node.2, self.box_dist2(n, x)) {
+            if beyond(best - node.2, d2) {
                 continue;
             }
-            if node.5 == [0, 0] || sp + 2 > stack.len() {
+            if node.5 == [0, 0] || sp + 1 > stack.len() {
                 for i in node.3 as usize..node.4 as usize {
                     let d = sub(&self.pts[i], x);
                     let d2 = dot(&d, &d);
@@ -655,12 +676,11 @@ impl SizeField {
             let (da, db) = (self.box_dist2(a as usize, x), self.box_dist2(b as usize, x));
             let (first, df, second, ds) = if da <= db { (a, da, b, db) } else { (b, db, a, da) };
             if !beyond(best - self.nodes[second as usize].2, ds) {
-                stack[sp] = second;
+                stack[sp] = (second, ds);
                 sp += 1;
             }
             if !beyond(best - self.nodes[first as usize].2, df) {
-                stack[sp] = first;
-                sp += 1;
+                cur = Some((first, df));
             }
         }
         (best, site)
