@@ -21,12 +21,14 @@
 //! sites owning the region's vertices give (mostly the value itself).
 
 use crate::delaunay::{Inserter, Location};
+use crate::filters::insphere_filter;
 use crate::flips::edge_key;
 use crate::hilbert::brio_order;
 use crate::recover::Constraints;
 use crate::tds::*;
 use crate::{TetError, TetParams};
 use rustc_hash::FxHashSet;
+use strata_predicates::{insphere_sos, orient3d_filtered, Sign};
 
 /// Nodal sizes of the surface vertices (0 for vertices without a usable edge).
 pub fn surface_sizes(points: &[[f64; 3]], tris: &[[u32; 3]], n: usize, short_ratio: f64) -> Vec<f64> {
@@ -88,7 +90,7 @@ struct CavityScan<'a> {
 }
 
 impl CavityScan<'_> {
-    #[inline]
+    #[inline(never)]
     fn visit(&mut self, tds: &Tetrahedralization, t: u32) -> bool {
         let p = &self.p;
         for &x in &tds.tet_v[t as usize] {
@@ -209,6 +211,7 @@ impl PointGrid {
 
     /// True when a point of size in `[hlo, hhi]` lies strictly closer than `r` to `p` (also
     /// true for some other points closer than `r`).
+    #[inline(never)]
     fn any_within(&self, p: &[f64; 3], r: f64, hlo: f64, hhi: f64) -> bool {
         if r.is_nan() || r <= 0.0 || self.levels.0 > self.levels.1 {
             return false;
@@ -240,6 +243,271 @@ impl PointGrid {
             }
         }
         false
+    }
+}
+
+/// Local vertex numbers of a cavity boundary above this go to the hash table of [`Inserter`]
+/// instead of the directed edge table of [`Lean`] (`MAX_LOCAL^2` entries).
+const LOCAL_BITS: u32 = 6;
+const MAX_LOCAL: u32 = 1 << LOCAL_BITS;
+const ETAB_LEN: usize = 1 << (2 * LOCAL_BITS);
+
+/// Index of the directed edge between local vertices `a` and `b` (both `< MAX_LOCAL`).
+#[inline(always)]
+fn etab_index(a: u32, b: u32) -> usize {
+    (((a as usize) << LOCAL_BITS) | b as usize) & (ETAB_LEN - 1)
+}
+
+/// The constrained Bowyer–Watson insertion of one refinement point, leaner than the general
+/// [`Tetrahedralization::find_cavity`] / [`Tetrahedralization::commit_cavity`] pair it mirrors
+/// (same search order, same conflict tests, same new tets in the same slots, same links,
+/// same `vertex_tet` updates: the same mesh, slot for slot):
+///
+/// * the search tests interior tets by the inlined insphere filter directly (a finite tet
+///   needs no ghost test; exterior tets and constrained faces stop it, as there);
+/// * the cavity is star-shaped from `p` when every boundary face sees `p` strictly (the test
+///   of `repair_cavity`'s first pass); then it is filled at once, the new tets linked through
+///   a table of directed boundary edges over small local vertex numbers (no hashing; each
+///   edge of the closed, oriented boundary appears once in each direction), as in
+///   [`crate::bulk`]. A cavity that is not star-shaped (rare) is handed to the general pair,
+///   whose repair shrinks it.
+#[derive(Default)]
+struct Lean {
+    cavity: Vec<u32>,
+    stack: Vec<u32>,
+    /// The boundary faces in fill order: the new tet (the cavity tet with slot `f` replaced by
+    /// the point), the outer face, `f`, constrained.
+    bnd: Vec<([u32; 4], u32, u8, bool)>,
+    /// Local numbers of the boundary faces' vertices (in [`FACE_VERTS`] order).
+    loc: Vec<[u32; 3]>,
+    new_tets: Vec<u32>,
+    etab: Vec<u32>,
+    /// Per-vertex stamp and local number of the current boundary.
+    vloc: Vec<(u32, u32)>,
+    stamp: u32,
+    /// The `(in cavity, rejected)` marks of the last search.
+    marks: (u32, u32),
+}
+
+impl Lean {
+    /// True when tet `u` conflicts with `p` (id `pi`), as [`Tetrahedralization::in_conflict`].
+    #[inline(always)]
+    fn conflict(tds: &Tetrahedralization, u: u32, p: &[f64; 3], pi: u32) -> bool {
+        let v = tds.tet_v[u as usize];
+        if v[0].max(v[1]).max(v[2]).max(v[3]) == GHOST {
+            return tds.in_conflict(u, p, pi);
+        }
+        let q = |i: usize| &tds.points[v[i] as usize];
+        let s = match insphere_filter(q(0), q(1), q(2), q(3), p) {
+            Some(s) => s,
+            None => {
+                let id = |x: u32| if tds.sos_ids.is_empty() { x } else { tds.sos_ids[x as usize] };
+                insphere_sos(q(0), q(1), q(2), q(3), p, id(v[0]), id(v[1]), id(v[2]), id(v[3]), id(pi))
+            }
+        };
+        s == Sign::Positive
+    }
+
+    /// The conflict region of `pi` from `t0` (constrained mode), as
+    /// [`Tetrahedralization::find_cavity`]: `visit` on each tet as it joins (false abandons).
+    // (the four functions not inlined here have their own profile entries: callgrind)
+    #[inline(never)]
+    fn search<F: FnMut(&Tetrahedralization, u32) -> bool>(
+        &mut self,
+        tds: &mut Tetrahedralization,
+        pi: u32,
+        t0: u32,
+        ins: &mut Inserter,
+        visit: &mut F,
+    ) -> bool {
+        let p = tds.points[pi as usize];
+        let in_cav = tds.new_mark();
+        let rejected = tds.new_mark();
+        self.marks = (in_cav, rejected);
+        self.cavity.clear();
+        self.stack.clear();
+        if !visit(tds, t0) {
+            return false;
+        }
+        tds.mark[t0 as usize] = in_cav;
+        self.cavity.push(t0);
+        self.stack.push(t0);
+        let mut tests = 0u64;
+        while let Some(t) = self.stack.pop() {
+            let (adj, fl) = (tds.tet_adj[t as usize], tds.tet_flags[t as usize]);
+            for f in 0..4 {
+                if fl & (1 << f) != 0 {
+                    continue;
+                }
+                let u = ptet(adj[f]);
+                let mu = tds.mark[u as usize];
+                if mu == in_cav || mu == rejected {
+                    continue;
+                }
+                if tds.tet_flags[u as usize] & FLAG_EXTERIOR != 0 {
+                    tds.mark[u as usize] = rejected;
+                    continue;
+                }
+                tests += 1;
+                if Self::conflict(tds, u, &p, pi) {
+                    if !visit(tds, u) {
+                        ins.num_conflict_tests += tests;
+                        return false;
+                    }
+                    tds.mark[u as usize] = in_cav;
+                    self.cavity.push(u);
+                    self.stack.push(u);
+                } else {
+                    tds.mark[u as usize] = rejected;
+                }
+            }
+        }
+        ins.num_conflict_tests += tests;
+        true
+    }
+
+    /// Inserts `pi` into the region of the last [`Self::search`] (from `t0`): `Ok(true)` with
+    /// the new tets in `self.new_tets`, `Ok(false)` (mesh unchanged) when `t0` would have to
+    /// go, as [`Tetrahedralization::commit_cavity`].
+    #[inline(never)]
+    fn commit(&mut self, tds: &mut Tetrahedralization, pi: u32, t0: u32, ins: &mut Inserter) -> Result<bool, TetError> {
+        let in_cav = self.marks.0;
+        self.bnd.clear();
+        self.loc.clear();
+        // local numbers of the boundary vertices, given as the faces are collected
+        if self.vloc.len() < tds.points.len() {
+            self.vloc.resize(tds.points.len(), (0, 0));
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.vloc.iter_mut().for_each(|x| *x = (0, 0));
+            self.stamp = 1;
+        }
+        let stamp = self.stamp;
+        let mut nloc = 0u32;
+        let mut star = true;
+        'scan: for &t in &self.cavity {
+            let v = tds.tet_v[t as usize];
+            if v.contains(&GHOST) {
+                star = false;
+                break;
+            }
+            let (adj, fl) = (tds.tet_adj[t as usize], tds.tet_flags[t as usize]);
+            for f in 0..4 {
+                let q = adj[f];
+                if tds.mark[ptet(q) as usize] == in_cav {
+                    continue;
+                }
+                let w: [u32; 4] = std::array::from_fn(|k| if k == f { pi } else { v[k] });
+                let c = |k: usize| &tds.points[w[k] as usize];
+                if orient3d_filtered(c(0), c(1), c(2), c(3)) != Sign::Positive {
+                    star = false;
+                    break 'scan;
+                }
+                self.bnd.push((w, q, f as u8, fl & (1 << f) != 0));
+                let fv = FACE_VERTS[f];
+                let mut l = [0u32; 3];
+                for i in 0..3 {
+                    let e = &mut self.vloc[w[fv[i]] as usize];
+                    if e.0 != stamp {
+                        *e = (stamp, nloc);
+                        nloc += 1;
+                    }
+                    l[i] = e.1;
+                }
+                self.loc.push(l);
+            }
+        }
+        if !star {
+            // the general path: the same region again, repaired
+            if !tds.find_cavity(pi, t0, ins, true, &mut |_, _| true) || !tds.commit_cavity(pi, t0, ins, true)? {
+                return Ok(false);
+            }
+            self.new_tets.clear();
+            self.new_tets.extend_from_slice(ins.new_tets());
+            return Ok(true);
+        }
+        ins.num_cavity_tets += self.cavity.len() as u64;
+        for &t in &self.cavity {
+            tds.release(t);
+        }
+        // the new tets, in the order and slots of `fill_cavity` (`Tetrahedralization::alloc`)
+        self.new_tets.clear();
+        for &(w, q, f, cons) in &self.bnd {
+            let nt = match tds.free.pop() {
+                Some(nt) => {
+                    let i = nt as usize;
+                    tds.tet_v[i] = w;
+                    tds.tet_flags[i] = 0;
+                    nt
+                }
+                None => tds.alloc(w)?,
+            };
+            tds.mark[nt as usize] = 0;
+            tds.link(nt, f as usize, ptet(q), pface(q));
+            if cons {
+                tds.tet_flags[nt as usize] |= 1 << f;
+            }
+            for &x in &w {
+                tds.vertex_tet[x as usize] = nt;
+            }
+            self.new_tets.push(nt);
+        }
+        // the faces through pi: the edge (fv[i], fv[i + 1]) of the boundary face lies on the
+        // new tet's face opposite fv[i + 2]; its neighbour has the reverse directed edge
+        if nloc <= MAX_LOCAL {
+            if self.etab.len() != ETAB_LEN {
+                self.etab = vec![NONE; ETAB_LEN];
+            }
+            let mut open = 0i64;
+            let mut dup = false;
+            for (k, &(_, _, f, _)) in self.bnd.iter().enumerate() {
+                let nt = self.new_tets[k];
+                let fv = FACE_VERTS[f as usize];
+                let l = self.loc[k];
+                for i in 0..3 {
+                    let (a, b) = (l[i], l[(i + 1) % 3]);
+                    let j = fv[(i + 2) % 3];
+                    let r = etab_index(b, a);
+                    let other = self.etab[r];
+                    if other != NONE {
+                        self.etab[r] = NONE;
+                        open -= 1;
+                        tds.link(nt, j, ptet(other), pface(other));
+                    } else {
+                        let e = &mut self.etab[etab_index(a, b)];
+                        dup |= *e != NONE;
+                        *e = pack(nt, j);
+                        open += 1;
+                    }
+                }
+            }
+            if open != 0 || dup {
+                self.etab.iter_mut().for_each(|e| *e = NONE);
+                return Err(TetError::Internal("cavity boundary is not a closed surface"));
+            }
+        } else {
+            ins.edge_map.clear(self.bnd.len() * 3 / 2 + 8);
+            for (k, &(w, _, f, _)) in self.bnd.iter().enumerate() {
+                let nt = self.new_tets[k];
+                for j in 0..4 {
+                    if j == f as usize {
+                        continue;
+                    }
+                    let (a, b) = other_two(f as usize, j);
+                    let (x, y) = (w[a], w[b]);
+                    let key = if x < y { ((x as u64) << 32) | y as u64 } else { ((y as u64) << 32) | x as u64 };
+                    if let Some(other) = ins.edge_map.take_or_insert(key, pack(nt, j)) {
+                        tds.link(nt, j, ptet(other), pface(other));
+                    }
+                }
+            }
+            if !ins.edge_map.is_empty() {
+                return Err(TetError::Internal("cavity boundary is not a closed surface"));
+            }
+        }
+        ins.hint = *self.new_tets.last().unwrap_or(&ins.hint);
+        Ok(true)
     }
 }
 
@@ -368,17 +636,27 @@ impl SizeField {
         // so only sites that may win are evaluated, by the exact expression
         let s2 = self.slope * self.slope;
         let beyond = |gap: f64, d2: f64| gap <= 0.0 || s2 * d2 >= gap * gap * (1.0 + PRUNE_SLACK);
-        let mut stack: [u32; 96] = [0; 96];
-        let mut sp = 1usize;
-        while sp > 0 {
-            sp -= 1;
-            let n = stack[sp] as usize;
-            let node = &self.nodes[n];
+        // depth first, nearer child first: the nearer child is visited next without a trip
+        // through the stack, the farther one waits there with its box distance (each box
+        // distance is computed once)
+        let mut stack = [(0u32, 0.0f64); 64];
+        let mut sp = 0usize;
+        let mut cur = Some((0u32, self.box_dist2(0, x)));
+        loop {
+            let (n, d2) = match cur.take() {
+                Some(c) => c,
+                None if sp > 0 => {
+                    sp -= 1;
+                    stack[sp]
+                }
+                None => break,
+            };
+            let node = &self.nodes[n as usize];
             // (again: the best may have dropped since it was pushed)
-            if beyond(best - node.2, self.box_dist2(n, x)) {
+            if beyond(best - node.2, d2) {
                 continue;
             }
-            if node.5 == [0, 0] || sp + 2 > stack.len() {
+            if node.5 == [0, 0] || sp + 1 > stack.len() {
                 for i in node.3 as usize..node.4 as usize {
                     let d = sub(&self.pts[i], x);
                     let d2 = dot(&d, &d);
@@ -398,12 +676,11 @@ impl SizeField {
             let (da, db) = (self.box_dist2(a as usize, x), self.box_dist2(b as usize, x));
             let (first, df, second, ds) = if da <= db { (a, da, b, db) } else { (b, db, a, da) };
             if !beyond(best - self.nodes[second as usize].2, ds) {
-                stack[sp] = second;
+                stack[sp] = (second, ds);
                 sp += 1;
             }
             if !beyond(best - self.nodes[first as usize].2, df) {
-                stack[sp] = first;
-                sp += 1;
+                cur = Some((first, df));
             }
         }
         (best, site)
@@ -458,6 +735,7 @@ pub fn refine(
     }
     let mut vseen = vec![0u32; tds.points.len()];
     let mut stamp = 0u32;
+    let mut lean = Lean::default();
     // interior points present now (recovery Steiner points in the domain)
     let mut grid = PointGrid::new();
     {
@@ -634,7 +912,7 @@ pub fn refine(
                 upper_site: NONE,
                 lower: 0.0,
             };
-            let found = tds.find_cavity(id, t0, ins, true, &mut |tds, t| scan.visit(tds, t));
+            let found = lean.search(tds, id, t0, ins, &mut |tds, t| scan.visit(tds, t));
             let hq = if found {
                 let (dv, df, upper, lower) = (scan.dv2.sqrt(), scan.df, scan.upper, scan.lower);
                 if dv >= EXCLUSION * lower && df >= FACE_EXCLUSION * lower {
@@ -652,8 +930,8 @@ pub fn refine(
                 tds.vertex_tet.pop();
                 continue;
             };
-            if tds.commit_cavity(id, t0, ins, true)? {
-                next_fresh.extend_from_slice(ins.new_tets());
+            if lean.commit(tds, id, t0, ins)? {
+                next_fresh.extend_from_slice(&lean.new_tets);
                 grid.insert(&p, hq);
                 h.push(hq);
                 owner.push(o);
