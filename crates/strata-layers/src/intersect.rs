@@ -6,14 +6,22 @@
 //! them yet) (wall vertices mapped to their node, other
 //! vertices after the nodes). Each front face gets the box of its *swept volume* (old face ∪
 //! new face) and of the segments of the moving nodes it owns grown by their proximity radius,
-//! each boundary triangle the box of its old and new position, in one strata-spatial [`Bvh`]
-//! refitted before every check: every test below needs a point of one box in the other. The candidate pairs are
-//! the pairs of overlapping boxes. Pairs of triangles sharing a vertex always overlap and are
-//! about six per face: they are fixed by the topology and read from lists built once (the
-//! pairs sharing an edge for the triangle–triangle test, per node the triangles next to its
-//! owner face for the node tests); the self-overlap traversal of the tree only passes on the
-//! pairs sharing no vertex. The exact narrow phase then runs, each test stopping the
-//! offending moving nodes:
+//! each boundary triangle the box of its old and new position: every test below needs a point
+//! of one box in the other. The candidate pairs are the pairs of overlapping boxes. Pairs of
+//! triangles sharing a vertex always overlap and are about six per face: they are fixed by the
+//! topology and read from lists built once (the pairs sharing an edge for the
+//! triangle–triangle test, per node the triangles next to its owner face for the node tests).
+//! The pairs sharing no vertex come from a Verlet list, as in molecular dynamics (L. Verlet,
+//! Phys. Rev. 159, 98, 1967): every triangle has a *skin*, a box containing its box that
+//! reaches some layers ahead along its corners' marching segments, and the list holds the
+//! pairs sharing no vertex whose skins overlap, found by a self-overlap traversal of one
+//! strata-spatial [`Bvh`] over the skins. While a box stays in its skin, the candidate pairs
+//! are the listed pairs whose boxes overlap; a triangle whose box leaves its skin gets a new
+//! skin and a new row of the list (a box query of the tree), or, when many do, everything is
+//! rebuilt. The node tests of the fixed lists are filtered the same way, by node skins. Only
+//! closed-box comparisons decide membership, so the pairs tested are exactly the pairs a
+//! traversal of the current boxes gives. The exact narrow phase then runs, each test stopping
+//! the offending moving nodes:
 //!
 //! 1. exact triangle–triangle intersection between new faces (one of them moving) and between
 //!    new faces and the boundary, with the shared-edge exemption of
@@ -55,6 +63,7 @@ pub struct IntersectionChecker {
     /// Owner face of each node, internal id.
     owner: Vec<u32>,
     boxes: Vec<Aabb>,
+    /// The tree over the skins (refitted when they change).
     bvh: Option<Bvh>,
     proximity: f64,
     /// Per-node result of the last check (0 none, 2 intersection, 1 proximity).
@@ -86,6 +95,51 @@ pub struct IntersectionChecker {
     edge_pairs: Vec<EdgePair>,
     cand_start: Vec<u32>,
     cand: Vec<u32>,
+    /// Verlet (skin) list of the broad phase: per triangle a *skin* box containing its current
+    /// tree box, and `skin_pairs`, every unordered pair of triangles sharing no vertex whose
+    /// skins overlap, once each. While every box stays inside its skin, two overlapping boxes
+    /// have overlapping skins, so the candidate pairs are exactly the listed pairs whose boxes
+    /// overlap (see [`IntersectionChecker::update_skins`]). `bvh` holds the skins.
+    skin: Vec<Aabb>,
+    skin_pairs: Vec<(u32, u32)>,
+    /// Triangles whose box left their skin in this check (buffer), and their marks.
+    violated: Vec<u32>,
+    in_violated: Vec<bool>,
+    /// Number of full and of partial rebuilds of the skin list so far.
+    skin_rebuilds: [usize; 2],
+    /// The same for the node tests of the fixed lists: per node a skin containing the box
+    /// `seg_r` of its segment while it moves (empty before), and `near`, every `(node, g)`
+    /// with `g` in the node's `cand` row whose skin meets the node's skin, by node. A node
+    /// test needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, so while every box is in its
+    /// skin the node tests of `near` are all those of `cand` that can find anything.
+    node_skin: Vec<Aabb>,
+    near: Vec<(u32, u32)>,
+    /// Index in `own` of each node (`u32::MAX` for none), for the current check.
+    own_of_node: Vec<u32>,
+}
+
+/// A new skin of a triangle contains its moving corners' positions this many of their current
+/// steps ahead (the front moves on along about the same directions, with growing steps)...
+const SKIN_AHEAD: f64 = 12.0;
+/// ... and is grown on every side by this many steps (the largest of its moving corners), for
+/// the turning of the directions and the growth of the proximity radius.
+const SKIN_MARGIN: f64 = 1.0;
+
+/// When more than `1 / FULL_REBUILD_DIVISOR` of the triangles leave their skin in one check,
+/// all skins and the whole list are rebuilt by one self-overlap traversal of the skin tree;
+/// otherwise only the leaving triangles' skins and rows are, by one box query each.
+const FULL_REBUILD_DIVISOR: usize = 8;
+
+/// `inner ⊂ outer` (closed boxes).
+#[inline]
+fn box_contains(outer: &Aabb, inner: &Aabb) -> bool {
+    (0..3).all(|k| outer.min[k] <= inner.min[k] && inner.max[k] <= outer.max[k])
+}
+
+/// The triangles share a corner.
+#[inline]
+fn share_vertex(ta: [u32; 3], tb: [u32; 3]) -> bool {
+    ta.iter().any(|v| tb.contains(v))
 }
 
 /// A pair of triangles (internal ids, `a` a front face) sharing two or more vertices.
@@ -341,14 +395,23 @@ impl IntersectionChecker {
             edge_pairs,
             cand_start,
             cand,
+            skin: Vec::new(),
+            skin_pairs: Vec::new(),
+            violated: Vec::new(),
+            in_violated: Vec::new(),
+            skin_rebuilds: [0; 2],
+            node_skin: Vec::new(),
+            near: Vec::new(),
+            own_of_node: Vec::new(),
         }
     }
 
     /// Appends `(node, reason)` for moving nodes whose tentative images `img` make the front
     /// intersect itself or the boundary, sweep through a face, or come too close to one.
     ///
-    /// The broad phase (one self-overlap traversal of the refitted swept-box tree) collects the
-    /// candidate pairs with a moving face into a reused buffer; the exact narrow phase then runs
+    /// The broad phase (the listed pairs of the skin list whose boxes overlap, see
+    /// [`IntersectionChecker::update_skins`]) collects the candidate pairs with a moving face
+    /// into a reused buffer; the exact narrow phase then runs
     /// over the pairs in parallel chunks. A node's flag is the maximum over its tests
     /// (2 intersection, 1 proximity), merged with `fetch_max`, so the result does not depend
     /// on the thread count or the order of the pairs.
@@ -408,26 +471,26 @@ impl IntersectionChecker {
             self.new_boxes[g] = nb;
             self.boxes[g] = self.old_boxes[g].union(&nb);
         }
-        let Some(bvh) = self.bvh.as_mut() else { return };
-        if bvh.refit(&self.boxes).is_err() {
+        // (the tree of the skins is refitted with valid boxes only: an invalid box, e.g. of a
+        // non-finite image, skips the check as a failed refit always has)
+        if self.bvh.is_none() || !self.boxes.iter().all(Aabb::is_valid) {
             return;
         }
         self.own_start.push(self.own.len() as u32);
-        let face_moves = &self.face_moves;
+        let Some(skins_changed) = self.update_skins(front, moving) else { return };
+        self.update_near(front, skins_changed);
+        self.own_of_node.clear();
+        self.own_of_node.resize(nn, u32::MAX);
+        for (k, o) in self.own.iter().enumerate() {
+            self.own_of_node[o.node as usize] = k as u32;
+        }
+        let (face_moves, boxes) = (&self.face_moves, &self.boxes);
         let pairs = &mut self.pairs;
         pairs.clear();
-        let tris = &self.tris;
-        bvh.for_each_overlapping_pair(|a, b| {
-            let am = (a as usize) < nf && face_moves[a as usize];
-            let bm = (b as usize) < nf && face_moves[b as usize];
-            if am || bm {
-                // pairs sharing a vertex come from the adjacency lists
-                let (ta, tb) = (tris[a as usize], tris[b as usize]);
-                if !ta.iter().any(|v| tb.contains(v)) {
-                    pairs.push((a, b));
-                }
-            }
-        });
+        pairs.extend(self.skin_pairs.iter().copied().filter(|&(a, b)| {
+            ((a as usize) < nf && face_moves[a as usize] || (b as usize) < nf && face_moves[b as usize])
+                && boxes[a as usize].overlaps(&boxes[b as usize])
+        }));
         self.flag.clear();
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
@@ -438,17 +501,17 @@ impl IntersectionChecker {
         };
         // the node tests of the moving node `o` against triangle g (not containing it)
         let node_test = |o: &Owned, g: usize| {
-            let i = o.node as usize;
-            let tg = tris[g];
             let (new_box, old_box) = (&new_boxes[g], &old_boxes[g]);
+            if !o.seg_r.overlaps(new_box) && !o.seg.overlaps(old_box) {
+                return;
+            }
+            let i = o.node as usize;
             let fl = flag[i].load(Ordering::Relaxed);
             if fl == 2 {
                 return;
             }
+            let tg = tris[g];
             let (x, y, r, seg_box) = (o.x, o.y, o.r, o.seg);
-            if !o.seg_r.overlaps(new_box) && !seg_box.overlaps(old_box) {
-                return;
-            }
             let new_g = tri_of(pts, tg);
             let old_g = tri_of(old, tg);
             // box prefilters (closed boxes: exact, never reject a real contact)
@@ -536,12 +599,12 @@ impl IntersectionChecker {
                 }
             }
         });
-        let (cand_start, cand) = (&self.cand_start, &self.cand);
-        own.par_chunks(PAIR_CHUNK / 8).for_each(|chunk| {
-            for o in chunk {
-                let i = o.node as usize;
-                for &g in &cand[cand_start[i] as usize..cand_start[i + 1] as usize] {
-                    node_test(o, g as usize);
+        let own_of_node = &self.own_of_node;
+        self.near.par_chunks(PAIR_CHUNK).for_each(|chunk| {
+            for &(i, g) in chunk {
+                let k = own_of_node[i as usize];
+                if k != u32::MAX {
+                    node_test(&own[k as usize], g as usize);
                 }
             }
         });
@@ -555,6 +618,139 @@ impl IntersectionChecker {
                 2 => stops.push((i, StopReason::Intersection)),
                 1 => stops.push((i, StopReason::Proximity)),
                 _ => {}
+            }
+        }
+    }
+
+    /// Brings the skins and the skin list up to date with the tree boxes `boxes` (all valid):
+    /// afterwards every box lies in its skin, and `skin_pairs` holds every unordered pair
+    /// of triangles sharing no vertex whose skins overlap, once each.
+    ///
+    /// A triangle whose box left its skin gets a new skin, its box inflated by
+    /// [`SKIN_MARGIN`] steps of its moving corners after reaching [`SKIN_AHEAD`] steps ahead
+    /// along their segments. Its old pairs are dropped and its new ones
+    /// are the triangles whose skins overlap the new skin (a query of the refitted skin tree;
+    /// a pair of two such triangles is added from the smaller id). Pairs of two triangles
+    /// keeping their skins keep their membership. Many leaving triangles (or the first check)
+    /// rebuild everything instead. Only closed-box comparisons decide: no pair is missed.
+    fn update_skins(&mut self, front: &Front, moving: &[bool]) -> Option<bool> {
+        let nn = self.num_nodes;
+        let ntris = self.tris.len();
+        let (tris, boxes) = (&self.tris, &self.boxes);
+        let bvh = self.bvh.as_mut()?;
+        let (pts, old) = (&self.points, &self.old_points);
+        let (va, vm) = (SKIN_AHEAD, SKIN_MARGIN);
+        // a new skin: the box, its moving corners' segments extended `SKIN_AHEAD` times ahead,
+        // all grown by `SKIN_MARGIN` steps of its moving corners (an inflation that overflows
+        // gives an invalid box: the box itself is then the skin)
+        let make_skin = |f: usize| -> Aabb {
+            let mut sk = boxes[f];
+            let mut step = 0.0f64;
+            for &v in &tris[f] {
+                let i = v as usize;
+                if i < nn && moving[i] {
+                    // `f64::max` ignores a NaN step
+                    step = step.max(front.node_step[i]);
+                    let (x, y) = (old[i], pts[i]);
+                    sk.grow(&[0, 1, 2].map(|k| y[k] + va * (y[k] - x[k])));
+                }
+            }
+            let m = vm * step;
+            let sk = if m.is_finite() { sk.inflated(m) } else { sk };
+            if sk.is_valid() {
+                sk
+            } else {
+                boxes[f]
+            }
+        };
+        let full = if self.skin.len() != ntris {
+            true
+        } else {
+            self.violated.clear();
+            self.violated
+                .extend((0..ntris as u32).filter(|&f| !box_contains(&self.skin[f as usize], &boxes[f as usize])));
+            if self.violated.is_empty() {
+                return Some(false);
+            }
+            self.violated.len() * FULL_REBUILD_DIVISOR > ntris
+        };
+        if full {
+            self.skin.clear();
+            self.skin.extend((0..ntris).map(make_skin));
+            bvh.refit(&self.skin).ok()?;
+            self.skin_rebuilds[0] += 1;
+            let pairs = &mut self.skin_pairs;
+            pairs.clear();
+            bvh.for_each_overlapping_pair(|a, b| {
+                if !share_vertex(tris[a as usize], tris[b as usize]) {
+                    pairs.push((a, b));
+                }
+            });
+            return Some(true);
+        }
+        self.in_violated.resize(ntris, false);
+        for &f in &self.violated {
+            let f = f as usize;
+            self.skin[f] = make_skin(f);
+            self.in_violated[f] = true;
+        }
+        bvh.refit(&self.skin).ok()?;
+        self.skin_rebuilds[1] += 1;
+        let in_v = &self.in_violated;
+        self.skin_pairs.retain(|&(a, b)| !in_v[a as usize] && !in_v[b as usize]);
+        for &f in &self.violated {
+            let tf = tris[f as usize];
+            let pairs = &mut self.skin_pairs;
+            bvh.query_aabb(&self.skin[f as usize], |g| {
+                if g != f && (!in_v[g as usize] || f < g) && !share_vertex(tf, tris[g as usize]) {
+                    pairs.push((f, g));
+                }
+            });
+        }
+        for &f in &self.violated {
+            self.in_violated[f as usize] = false;
+        }
+        Some(true)
+    }
+
+    /// Brings the node skins and `near` up to date (after [`Self::update_skins`], which says
+    /// whether the triangle skins changed): a moving node whose `seg_r` left its skin gets a
+    /// new one (its segment, extended [`SKIN_AHEAD`] times ahead, grown by its proximity
+    /// radius and [`SKIN_MARGIN`] steps); when any skin changed, `near` is made again from
+    /// the `cand` rows.
+    fn update_near(&mut self, front: &Front, skins_changed: bool) {
+        let nn = self.num_nodes;
+        let mut changed = skins_changed;
+        if self.node_skin.len() != nn {
+            self.node_skin.clear();
+            self.node_skin.resize(nn, Aabb::EMPTY);
+            changed = true;
+        }
+        let (va, vm) = (SKIN_AHEAD, SKIN_MARGIN);
+        for o in &self.own {
+            let i = o.node as usize;
+            if box_contains(&self.node_skin[i], &o.seg_r) {
+                continue;
+            }
+            changed = true;
+            let (x, y) = (o.x, o.y);
+            let mut sk = o.seg;
+            sk.grow(&[0, 1, 2].map(|k| y[k] + va * (y[k] - x[k])));
+            let m = o.r.max(0.0) + vm * front.node_step[i];
+            let sk = if m.is_finite() { sk.inflated(m.max(0.0)) } else { sk };
+            self.node_skin[i] = if sk.is_valid() && box_contains(&sk, &o.seg_r) { sk } else { o.seg_r };
+        }
+        if !changed {
+            return;
+        }
+        let (skin, node_skin) = (&self.skin, &self.node_skin);
+        self.near.clear();
+        for i in 0..nn {
+            let ns = &node_skin[i];
+            for &g in &self.cand[self.cand_start[i] as usize..self.cand_start[i + 1] as usize] {
+                if ns.overlaps(&skin[g as usize]) {
+                    self.near.push((i as u32, g));
+                }
             }
         }
     }
@@ -740,5 +936,102 @@ mod tests {
         }
         // the cases exercise every outcome
         assert!(seen.iter().all(|&k| k > 10), "{seen:?}");
+    }
+
+    /// Several layers of a front marching on (steady directions and growing steps, a few
+    /// nodes jumping ahead, one layer of much larger steps), each checked twice as the layer
+    /// loop does (all moving nodes, then without the stopped ones) and committed: the checker,
+    /// whose skin list is built once and then updated row by row or rebuilt, stops exactly the
+    /// nodes the all-pairs reference stops at every check.
+    #[test]
+    fn skin_list_matches_the_all_pairs_reference_over_layers() {
+        use strata_mesh::shapes::box_surface;
+        use strata_mesh::{BoundaryKind, Patch, PatchId, VertexId};
+        let wall = box_surface([0.0; 3], [1.0; 3], 4);
+        let other = box_surface([1.3, 0.0, 0.0], [2.0, 1.0, 1.0], 3);
+        let np = wall.points.len() as u32;
+        let mut s = wall.clone();
+        s.points.extend(&other.points);
+        s.tris.extend(other.tris.iter().map(|t| t.map(|v| VertexId(v.0 + np))));
+        s.tri_patch.extend(std::iter::repeat_n(PatchId(1), other.tris.len()));
+        s.patches.push(Patch::new("farfield", BoundaryKind::Farfield));
+        let walls = [true, false];
+        let mut seen = [0usize; 3];
+        let mut rebuilds = [0usize; 2];
+        for seed in 0..16u64 {
+            let mut front = Front::build(&s, &walls, 1e-3).unwrap();
+            let nn = front.num_nodes();
+            let mut checker = IntersectionChecker::new(&s, &walls, &front, 0.3);
+            let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+            let mut rnd = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            // outward from the box centre, jittered
+            let dir: Vec<[f64; 3]> = (0..nn)
+                .map(|i| {
+                    let p = front.node_pos[i];
+                    let d = [0, 1, 2].map(|k| p[k] - 0.5 + 0.3 * (rnd() - 0.5));
+                    let l = dot(d, d).sqrt().max(1e-9);
+                    d.map(|c| c / l)
+                })
+                .collect();
+            let mut alive = vec![true; nn];
+            let h0 = [0.004, 0.01, 0.02][seed as usize % 3];
+            for layer in 0..8 {
+                let big = if layer == 5 { 8.0 } else { 1.0 };
+                let mut img = front.node_pos.clone();
+                let mut moving = vec![false; nn];
+                for i in 0..nn {
+                    alive[i] &= rnd() < 0.97;
+                    moving[i] = alive[i];
+                    // a few nodes jump ahead, some of them sideways (folds, crossings)
+                    let jump = rnd() < 0.03;
+                    let wild = if jump && rnd() < 0.5 { 2.0 } else { 0.2 };
+                    front.node_step[i] =
+                        h0 * 1.2f64.powi(layer) * big * if jump { 6.0 } else { 1.0 } * (0.8 + 0.4 * rnd());
+                    if moving[i] {
+                        for k in 0..3 {
+                            img[i][k] += front.node_step[i] * (dir[i][k] + wild * (rnd() - 0.5));
+                        }
+                    }
+                }
+                for _pass in 0..2 {
+                    let want = brute_force(&checker, &front, &img, &moving);
+                    let mut stops = Vec::new();
+                    checker.check_layer(&front, &img, &moving, &mut stops);
+                    let mut got = vec![0u8; nn];
+                    for &(i, r) in &stops {
+                        got[i] = match r {
+                            StopReason::Intersection => 2,
+                            StopReason::Proximity => 1,
+                            _ => 9,
+                        };
+                    }
+                    assert_eq!(got, want, "seed {seed} layer {layer}");
+                    for (i, &v) in want.iter().enumerate() {
+                        seen[v as usize] += 1;
+                        if v != 0 {
+                            moving[i] = false;
+                            alive[i] = false;
+                            img[i] = front.node_pos[i];
+                        }
+                    }
+                }
+                for i in 0..nn {
+                    if moving[i] {
+                        front.node_pos[i] = img[i];
+                    }
+                }
+                checker.commit_layer(&front);
+            }
+            rebuilds[0] += checker.skin_rebuilds[0];
+            rebuilds[1] += checker.skin_rebuilds[1];
+        }
+        // every outcome, and both kinds of list update
+        assert!(seen.iter().all(|&k| k > 10), "{seen:?} {rebuilds:?}");
+        assert!(rebuilds[0] > 16 && rebuilds[1] > 16, "{rebuilds:?}");
     }
 }
