@@ -52,25 +52,53 @@ pub fn dihedral_min_max(p: &[[f64; 3]; 4]) -> (f64, f64) {
 
 /// `(min, max, number of tets with an angle below 5°)` over `tets`.
 pub fn dihedral_stats(points: &[[f64; 3]], tets: &[[VertexId; 4]]) -> (f64, f64, usize) {
-    // on the cosines (acos is decreasing): two acos in all
-    let cos5 = 5.0f64.to_radians().cos();
-    let (mut cmax, mut cmin) = (-1.0f64, 1.0f64);
-    let mut bad = 0;
+    let mut s = DihedralStats::default();
     for t in tets {
-        let p = [points[t[0].idx()], points[t[1].idx()], points[t[2].idx()], points[t[3].idx()]];
-        let c = dihedral_cosines(&p);
+        s.add(&[points[t[0].idx()], points[t[1].idx()], points[t[2].idx()], points[t[3].idx()]]);
+    }
+    s.finish()
+}
+
+/// The accumulator of [`dihedral_stats`], for a caller visiting the tets itself: on the
+/// cosines (`acos` is decreasing), so two `acos` in all; the result does not depend on the
+/// order of the tets.
+#[derive(Clone, Copy, Debug)]
+pub struct DihedralStats {
+    cmax: f64,
+    cmin: f64,
+    bad: usize,
+    count: usize,
+    cos5: f64,
+}
+
+impl Default for DihedralStats {
+    fn default() -> Self {
+        DihedralStats { cmax: -1.0, cmin: 1.0, bad: 0, count: 0, cos5: 5.0f64.to_radians().cos() }
+    }
+}
+
+impl DihedralStats {
+    /// Adds the tet `p`.
+    #[inline]
+    pub fn add(&mut self, p: &[[f64; 3]; 4]) {
+        let c = dihedral_cosines(p);
         let hi = c.iter().cloned().fold(-1.0, f64::max);
         let lo = c.iter().cloned().fold(1.0, f64::min);
-        cmax = cmax.max(hi);
-        cmin = cmin.min(lo);
-        if hi > cos5 {
-            bad += 1;
+        self.cmax = self.cmax.max(hi);
+        self.cmin = self.cmin.min(lo);
+        if hi > self.cos5 {
+            self.bad += 1;
         }
+        self.count += 1;
     }
-    if tets.is_empty() {
-        return (0.0, 0.0, 0);
+
+    /// `(min, max, number of tets with an angle below 5°)`, degrees; zeros for no tets.
+    pub fn finish(&self) -> (f64, f64, usize) {
+        if self.count == 0 {
+            return (0.0, 0.0, 0);
+        }
+        (self.cmax.acos().to_degrees(), self.cmin.acos().to_degrees(), self.bad)
     }
-    (cmax.acos().to_degrees(), cmin.acos().to_degrees(), bad)
 }
 
 /// Minimum dihedral angle (degrees) of tet `t`.

@@ -93,7 +93,7 @@ pub use tds::{TdsCheckError, Tetrahedralization, GHOST};
 
 use rustc_hash::FxHashMap;
 use std::time::Instant;
-use strata_mesh::volume_topology::{cell_face_vertices, face_key, is_reversed_cycle, visit_faces, CellFace, FaceKey};
+use strata_mesh::volume_topology::visit_faces;
 use strata_mesh::{SurfaceMesh, VertexId, VolumeMesh};
 use strata_predicates::{orient2d, Sign};
 
@@ -446,9 +446,15 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         map[i] = out_pts.len() as u32;
         out_pts.push(tds.points[i]);
     }
+    // the output tets in slot order, their minimum and maximum dihedral angles in the same pass
+    // (on the cosines: two `acos` in all), and, for the final check, each one's face adjacency
+    // read from the tetrahedralization (a certificate that the check verifies face by face)
+    let interior = |t: u32| tds.is_live(t) && !tds.is_ghost(t) && tds.tet_flags[t as usize] & tds::FLAG_EXTERIOR == 0;
+    let mut out_index = vec![u32::MAX; if params.verify { tds.tet_v.len() } else { 0 }];
     let mut tets = Vec::new();
-    for t in tds.finite_tets() {
-        if tds.tet_flags[t as usize] & tds::FLAG_EXTERIOR != 0 {
+    let mut dstats = improve::DihedralStats::default();
+    for t in 0..tds.tet_v.len() as u32 {
+        if !interior(t) {
             continue;
         }
         let v = tds.tet_v[t as usize];
@@ -456,9 +462,13 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         if m.contains(&u32::MAX) {
             return Err(TetError::Internal("interior tet uses a bounding-box corner"));
         }
+        if params.verify {
+            out_index[t as usize] = tets.len() as u32;
+        }
+        dstats.add(&v.map(|x| tds.points[x as usize]));
         tets.push(m.map(VertexId));
     }
-    let (dmin, dmax, nbad) = improve::dihedral_stats(&out_pts, &tets);
+    let (dmin, dmax, nbad) = dstats.finish();
     let mesh = VolumeMesh {
         points: out_pts,
         tets,
@@ -468,7 +478,20 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         ..Default::default()
     };
     if params.verify {
-        verify_output(&mesh, surface)?;
+        let mut adj = Vec::with_capacity(mesh.tets.len());
+        for t in 0..tds.tet_v.len() as u32 {
+            if out_index[t as usize] == u32::MAX {
+                continue;
+            }
+            adj.push(std::array::from_fn(|f| {
+                let q = tds.tet_adj[t as usize][f];
+                match out_index.get((q >> 2) as usize) {
+                    Some(&k) if k != u32::MAX => k * 4 + (q & 3),
+                    _ => NO_FACE,
+                }
+            }));
+        }
+        verify_with_adjacency(&mesh, surface, &cons.face_map, &adj)?;
     }
     tm.total = t_all.elapsed().as_secs_f64();
     Ok(TetOutput {
@@ -487,28 +510,85 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
 }
 
 /// Final consistency check of an output: every tet positive, every surface triangle a face of
-/// exactly one tet (on its normal side), every other face shared by exactly two tets, surface
-/// points unmoved, every added point used, and the tet volumes adding up to the volume the
-/// surface encloses (relative 1e-8).
+/// exactly one tet (on its normal side), every other face shared by exactly two tets on opposite
+/// sides, surface points unmoved, every added point used, and the tet volumes adding up to the
+/// volume the surface encloses (relative 1e-8). The faces are matched by strata-mesh's face
+/// map; the checks themselves are those of the fill's own final check, which takes the face
+/// adjacency of its tetrahedralization as a certificate instead of matching the faces again.
 pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), TetError> {
+    if !(mesh.pyramids.is_empty() && mesh.prisms.is_empty() && mesh.hexes.is_empty()) {
+        return Err(TetError::Internal("output has cells other than tets"));
+    }
+    let nt = mesh.tets.len();
+    if nt >= tds::MAX_TETS {
+        return Err(TetError::CapacityExceeded);
+    }
+    let np = mesh.points.len();
+    if mesh.tets.iter().any(|t| t.iter().any(|x| x.idx() >= np)) {
+        return Err(TetError::Internal("output tet uses a point out of range"));
+    }
+    // the faces of the tets, matched by strata-mesh's face map (a counting sort by smallest
+    // vertex); its tet face `i` is the one opposite vertex `i`, as in [`tds::FACE_VERTS`]
+    let mut adj = vec![[NO_FACE; 4]; nt];
+    let mut overused = false;
+    visit_faces(mesh, |uses| match uses {
+        [_] => {}
+        [a, b] => {
+            let (ta, fa) = (a.cell.index as usize, a.local_face as usize);
+            let (tb, fb) = (b.cell.index as usize, b.local_face as usize);
+            adj[ta][fa] = (tb * 4 + fb) as u32;
+            adj[tb][fb] = (ta * 4 + fa) as u32;
+        }
+        _ => overused = true,
+    });
+    if overused {
+        return Err(TetError::Internal("output faces are not conforming"));
+    }
+    let mut face_map: FxHashMap<[u32; 3], u32> = FxHashMap::default();
+    for (i, t) in surface.tris.iter().enumerate() {
+        face_map.entry(flips::face_key([t[0].0, t[1].0, t[2].0])).or_insert(i as u32);
+    }
+    verify_with_adjacency(mesh, surface, &face_map, &adj)
+}
+
+/// "No neighbour" in the face adjacency [`verify_with_adjacency`] takes.
+const NO_FACE: u32 = u32::MAX;
+
+/// The checks of [`verify_output`] on a claimed face adjacency: `adj[k][f]` = `4 * k' + f'`
+/// when face `f` of tet `k` (the face opposite vertex `f`) is face `f'` of tet `k'`, [`NO_FACE`]
+/// when it is on the boundary; `face_map` maps the sorted vertex triple of every surface
+/// triangle to its index. Nothing is taken on trust: every tet is positive (exact `orient3d`);
+/// every claimed pair is symmetric and is the same triangle traversed in opposite directions
+/// (so, the tets being positive, they lie on opposite sides of it); every unpaired face is a
+/// surface triangle with the same orientation (normal into its tet), each triangle exactly once.
+/// The tets then form a chain of positive tets whose boundary is exactly the surface, which
+/// covers every point inside the surface exactly once and nothing outside: a tiling of the
+/// domain, whatever the adjacency came from. The volume sum is checked as well.
+fn verify_with_adjacency(
+    mesh: &VolumeMesh,
+    surface: &SurfaceMesh,
+    face_map: &FxHashMap<[u32; 3], u32>,
+    adj: &[[u32; 4]],
+) -> Result<(), TetError> {
     for (i, p) in surface.points.iter().enumerate() {
         if mesh.points.get(i) != Some(p) {
             return Err(TetError::Internal("a surface point moved"));
         }
     }
     let np = mesh.points.len();
+    let nt = mesh.tets.len();
+    if adj.len() != nt {
+        return Err(TetError::Internal("output faces are not conforming"));
+    }
+    let mut used = vec![false; np];
     for t in &mesh.tets {
         if t.iter().any(|x| x.idx() >= np) {
             return Err(TetError::Internal("output tet uses a point out of range"));
         }
-        let v = [t[0].0, t[1].0, t[2].0, t[3].0];
-        let p = |i: usize| &mesh.points[v[i] as usize];
+        let p = |i: usize| &mesh.points[t[i].idx()];
         if strata_predicates::orient3d_filtered(p(0), p(1), p(2), p(3)) != Sign::Positive {
             return Err(TetError::Internal("output tet not positive"));
         }
-    }
-    let mut used = vec![false; np];
-    for t in &mesh.tets {
         for x in t {
             used[x.idx()] = true;
         }
@@ -516,38 +596,48 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
     if used.iter().skip(surface.points.len()).any(|u| !u) {
         return Err(TetError::Internal("an interior point is not used by any tet"));
     }
-    // the faces of the tets, matched by strata-mesh's face map (a counting sort by smallest
-    // vertex): faces used once come out sorted by their key
-    let mut singles: Vec<(FaceKey, CellFace)> = Vec::new();
-    let mut overused = false;
-    visit_faces(mesh, |uses| match uses.len() {
-        1 => {
-            if let Some((v, n)) = cell_face_vertices(mesh, uses[0]) {
-                singles.push((face_key(&v[..n]), uses[0]));
+    // the faces, inward cycles (normal toward the opposite vertex)
+    let face = |k: usize, f: usize| -> [u32; 3] {
+        let t = &mesh.tets[k];
+        tds::FACE_VERTS[f].map(|i| t[i].0)
+    };
+    let not_conforming = TetError::Internal("output faces are not conforming");
+    let mut tri_used = vec![false; surface.tris.len()];
+    for k in 0..nt {
+        for f in 0..4 {
+            let fv = face(k, f);
+            let a = adj[k][f];
+            if a != NO_FACE {
+                let (k2, g) = ((a >> 2) as usize, (a & 3) as usize);
+                if k2 >= nt || adj[k2][g] != (k * 4 + f) as u32 {
+                    return Err(not_conforming);
+                }
+                let gv = face(k2, g);
+                if !regions::same_cyclic(fv, [gv[0], gv[2], gv[1]]) {
+                    return Err(not_conforming);
+                }
+                continue;
+            }
+            let Some(&i) = face_map.get(&flips::face_key(fv)) else { return Err(not_conforming) };
+            let tri = surface.tris.get(i as usize).ok_or(TetError::Internal("bad surface face map"))?;
+            let tv = [tri[0].0, tri[1].0, tri[2].0];
+            if flips::face_key(tv) != flips::face_key(fv) {
+                return Err(TetError::Internal("bad surface face map"));
+            }
+            if !regions::same_cyclic(fv, tv) {
+                return Err(TetError::UnrecoverableFace { tri: i });
+            }
+            if std::mem::replace(&mut tri_used[i as usize], true) {
+                return Err(not_conforming);
             }
         }
-        2 => {}
-        _ => overused = true,
-    });
-    if overused {
-        return Err(TetError::Internal("output faces are not conforming"));
     }
-    // every surface triangle: a face of exactly one tet, on its normal side (the tet face's
-    // outward cycle reversed)
-    for (i, t) in surface.tris.iter().enumerate() {
-        let bad = TetError::UnrecoverableFace { tri: i as u32 };
-        let Ok(k) = singles.binary_search_by(|x| x.0.cmp(&face_key(t))) else { return Err(bad) };
-        match cell_face_vertices(mesh, singles[k].1) {
-            Some((fv, 3)) if is_reversed_cycle(&fv[..3], t) => {}
-            _ => return Err(bad),
-        }
-    }
-    if singles.len() != surface.tris.len() {
-        return Err(TetError::Internal("output faces are not conforming"));
+    if let Some(i) = tri_used.iter().position(|&u| !u) {
+        return Err(TetError::UnrecoverableFace { tri: i as u32 });
     }
     // volume: the tets must fill exactly the region the surface encloses (divergence theorem;
-    // the normals point into the domain, hence the sign); catches overlapping tets that a purely
-    // combinatorial check would miss
+    // the normals point into the domain, hence the sign); redundant after the checks above,
+    // kept as a numerical cross-check
     let mut vt = 0.0;
     let mut scale = 0.0f64;
     for t in &mesh.tets {
