@@ -183,6 +183,24 @@ impl Tetrahedralization {
         if !self.edge_ring(a, b, t0, &mut ring) {
             return None;
         }
+        self.edge_removal_rows_in_ring(a, b, &ring, max_ring, cost, f64::NEG_INFINITY)
+    }
+
+    /// [`Self::edge_removal_rows`] on the ring `ring` of the edge `ab` as
+    /// [`Tetrahedralization::edge_ring`] gives it, considering only the ring triangles whose two
+    /// tets have a quality above `floor`. For a caller that keeps a result only when its quality
+    /// exceeds `floor` and charges no cost, this is the same result (the triangulations left out
+    /// all have quality at most `floor`; the dynamic program keeps the first best split), found
+    /// without the orientation tests of the triangles below the floor.
+    pub(crate) fn edge_removal_rows_in_ring(
+        &self,
+        a: u32,
+        b: u32,
+        ring: &[(u32, u32)],
+        max_ring: usize,
+        cost: &mut dyn FnMut(u32, u32, u32) -> u32,
+        floor: f64,
+    ) -> Option<(Vec<u32>, Vec<[u32; 4]>, u32, f64)> {
         let n = ring.len();
         if n < 3 || n > max_ring || a == GHOST || b == GHOST {
             return None;
@@ -190,7 +208,7 @@ impl Tetrahedralization {
         if ring.iter().any(|&(t, r)| r == GHOST || self.is_ghost(t)) {
             return None;
         }
-        for &(t, _) in &ring {
+        for &(t, _) in ring {
             // removing the edge removes the faces around it: they must be unconstrained
             let v = self.tet_v[t as usize];
             for f in 0..4 {
@@ -205,34 +223,39 @@ impl Tetrahedralization {
         // winds positively around ab seen from a..b; tet (a, b, r_i, r_j) positive means
         // (r_i, r_j, r_k) seen with normal toward ... decide by exact test per triangle.
         const NEG: f64 = f64::NEG_INFINITY;
-        // best[i][j] = (cost, quality, k) for the sub-polygon r_i..r_j (j > i + 1)
-        let mut best = vec![vec![(u32::MAX, NEG, usize::MAX); n]; n];
+        // best[i * n + j] = (cost, quality, k) for the sub-polygon r_i..r_j (j > i + 1)
+        let mut best = vec![(u32::MAX, NEG, usize::MAX); n * n];
         let tri_rows =
             |i: usize, j: usize, k: usize| -> [[u32; 4]; 2] { [[r[i], r[j], r[k], b], [r[i], r[k], r[j], a]] };
         for len in 2..n {
             for i in 0..n - len {
                 let j = i + len;
                 for k in i + 1..j {
-                    let (c1, q1) = if k == i + 1 { (0, f64::INFINITY) } else { (best[i][k].0, best[i][k].1) };
-                    let (c2, q2) = if j == k + 1 { (0, f64::INFINITY) } else { (best[k][j].0, best[k][j].1) };
+                    let (c1, q1) = if k == i + 1 { (0, f64::INFINITY) } else { (best[i * n + k].0, best[i * n + k].1) };
+                    let (c2, q2) = if j == k + 1 { (0, f64::INFINITY) } else { (best[k * n + j].0, best[k * n + j].1) };
                     if c1 == u32::MAX || c2 == u32::MAX {
                         continue;
                     }
                     let rows = tri_rows(i, k, j);
-                    if self.orient_ids(&rows[0]) != Sign::Positive || self.orient_ids(&rows[1]) != Sign::Positive {
+                    let qa = self.quality_ids(&rows[0]);
+                    if qa <= floor || self.orient_ids(&rows[0]) != Sign::Positive {
                         continue;
                     }
-                    let q = self.quality_ids(&rows[0]).min(self.quality_ids(&rows[1]));
+                    let qb = self.quality_ids(&rows[1]);
+                    if qb <= floor || self.orient_ids(&rows[1]) != Sign::Positive {
+                        continue;
+                    }
+                    let q = qa.min(qb);
                     let c = c1.saturating_add(c2).saturating_add(cost(r[i], r[k], r[j]));
                     let qq = q.min(q1).min(q2);
-                    let cur = best[i][j];
+                    let cur = best[i * n + j];
                     if c < cur.0 || (c == cur.0 && qq > cur.1) {
-                        best[i][j] = (c, qq, k);
+                        best[i * n + j] = (c, qq, k);
                     }
                 }
             }
         }
-        let (c, q, _) = best[0][n - 1];
+        let (c, q, _) = best[n - 1];
         if c == u32::MAX {
             return None;
         }
@@ -242,7 +265,7 @@ impl Tetrahedralization {
             if j < i + 2 {
                 continue;
             }
-            let k = best[i][j].2;
+            let k = best[i * n + j].2;
             rows.extend_from_slice(&tri_rows(i, k, j));
             stack.push((i, k));
             stack.push((k, j));

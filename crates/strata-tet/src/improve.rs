@@ -322,9 +322,11 @@ fn flip_bad(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Result<
             continue;
         }
         let worst = ring.iter().map(|&(u, _)| tds.quality_ids(&tds.tet_v[u as usize])).fold(f64::INFINITY, f64::min);
-        if let Some((old, rows, _, q)) = tds.edge_removal_rows(a, b, t, 9, &mut |_, _, _| 0) {
+        // only a result above this floor is kept: the dynamic program leaves the rest out
+        let floor = worst.min(q0) * 1.05 + 1e-12;
+        if let Some((old, rows, _, q)) = tds.edge_removal_rows_in_ring(a, b, &ring, 9, &mut |_, _, _| 0, floor) {
             let gain = q / worst.min(q0).max(1e-300);
-            if q > worst.min(q0) * 1.05 + 1e-12 && best.as_ref().map_or(true, |b| gain > b.0) {
+            if q > floor && best.as_ref().map_or(true, |b| gain > b.0) {
                 best = Some((gain, old, rows));
             }
         }
@@ -379,6 +381,9 @@ fn collapse_bad(
         }
         nbrs.sort_unstable();
         nbrs.dedup();
+        // a collapse is kept only above this quality (and above the best one so far): the
+        // evaluation of a candidate stops at its first tet at or below it
+        let floor = q_old * 1.05 + 1e-12;
         for &w in &nbrs {
             rows.clear();
             let mut q = f64::INFINITY;
@@ -388,17 +393,17 @@ fn collapse_bad(
                     continue;
                 }
                 let r = r.map(|x| if x == v { w } else { x });
+                q = q.min(tds.quality_ids(&r));
+                if q <= floor || best.as_ref().map_or(false, |b| q <= b.0) {
+                    break;
+                }
                 if tds.orient_ids(&r) != Sign::Positive {
                     q = f64::NEG_INFINITY;
                     break;
                 }
-                q = q.min(tds.quality_ids(&r));
-                if best.as_ref().map_or(false, |b| q <= b.0) {
-                    break;
-                }
                 rows.push(r);
             }
-            if q > q_old * 1.05 + 1e-12 && best.as_ref().map_or(true, |b| q > b.0) {
+            if q > floor && best.as_ref().map_or(true, |b| q > b.0) {
                 best = Some((q, star.clone(), rows.clone(), v));
             }
         }
@@ -524,39 +529,32 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
     let mut rows: Vec<[u32; 4]> = Vec::new();
     // worst quality of the cone from p over the cavity's boundary (-inf if a tet is not positive);
     // once it is at most `floor` the rest is not looked at (the caller only wants to know whether
-    // it beats `floor`; `-inf` for the full evaluation)
-    let cone = |tds: &mut Tetrahedralization, cav: &[u32], p: [f64; 3], rows: &mut Vec<[u32; 4]>, floor: f64| -> f64 {
+    // it beats `floor`; `-inf` for the full evaluation). `rows`: the cone's rows, `id` for p,
+    // from [`cone_rows`] (`None`: the cavity touches the ghost)
+    let cone = |tds: &mut Tetrahedralization, rows: &[[u32; 4]], p: [f64; 3], floor: f64| -> f64 {
         if !p.iter().all(|x| x.is_finite()) {
             return f64::NEG_INFINITY;
         }
         tds.points[id as usize] = p;
-        rows.clear();
         let mut q = f64::INFINITY;
-        for &u in cav {
-            for f in 0..4 {
-                let w = tds.neighbor(u, f);
-                if cav.contains(&w) {
-                    continue;
-                }
-                let mut r = tds.tet_v[u as usize];
-                r[f] = id;
-                if r.contains(&GHOST) || tds.orient_ids(&r) != Sign::Positive {
-                    return f64::NEG_INFINITY;
-                }
-                q = q.min(tds.quality_ids(&r));
-                if q <= floor {
-                    return q;
-                }
-                rows.push(r);
+        for r in rows {
+            // a tet at or below the floor ends the evaluation whether it is positive or not
+            q = q.min(tds.quality_ids(r));
+            if q <= floor {
+                return q;
+            }
+            if tds.orient_ids(r) != Sign::Positive {
+                return f64::NEG_INFINITY;
             }
         }
         q
     };
     for (ci, (cav, starts)) in cavs.iter().enumerate() {
+        let Some(()) = cone_rows(tds, cav, id, &mut rows) else { continue };
         let q_old = cav.iter().map(|&u| tds.quality_ids(&tds.tet_v[u as usize])).fold(f64::INFINITY, f64::min);
         let mut cur: Option<(f64, [f64; 3])> = None;
         for &p in starts {
-            let q = cone(tds, cav, p, &mut rows, cur.map_or(f64::NEG_INFINITY, |c| c.0));
+            let q = cone(tds, &rows, p, cur.map_or(f64::NEG_INFINITY, |c| c.0));
             if q > f64::NEG_INFINITY && cur.map_or(true, |c| q > c.0) {
                 cur = Some((q, p));
             }
@@ -569,7 +567,7 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
             for k in 0..6 {
                 let mut x = p;
                 x[k / 2] += if k % 2 == 0 { step } else { -step };
-                let qx = cone(tds, cav, x, &mut rows, q);
+                let qx = cone(tds, &rows, x, q);
                 if qx > q {
                     q = qx;
                     p = x;
@@ -586,7 +584,7 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
     }
     if let Some((_, ci, p)) = best {
         let cav = &cavs[ci].0;
-        if cone(tds, cav, p, &mut rows, f64::NEG_INFINITY) > f64::NEG_INFINITY {
+        if cone_rows(tds, cav, id, &mut rows).is_some() && cone(tds, &rows, p, f64::NEG_INFINITY) > f64::NEG_INFINITY {
             if let Some(ids) = tds.replace(cav, &rows, &cons.face_map)? {
                 return Ok(Some((ids, id)));
             }
@@ -595,6 +593,28 @@ fn insert_local(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Res
     tds.points.pop();
     tds.vertex_tet.pop();
     Ok(None)
+}
+
+/// The rows of the cone from the point `id` over the boundary of the cavity `cav` (the tets
+/// of `cav` with the vertex opposite each boundary face replaced by `id`), in cavity order then
+/// face order; `None` when one of them has the ghost vertex.
+fn cone_rows(tds: &Tetrahedralization, cav: &[u32], id: u32, rows: &mut Vec<[u32; 4]>) -> Option<()> {
+    rows.clear();
+    for &u in cav {
+        for f in 0..4 {
+            let w = tds.neighbor(u, f);
+            if cav.contains(&w) {
+                continue;
+            }
+            let mut r = tds.tet_v[u as usize];
+            r[f] = id;
+            if r.contains(&GHOST) {
+                return None;
+            }
+            rows.push(r);
+        }
+    }
+    Some(())
 }
 
 /// Pattern-search iterations of [`insert_local`].
@@ -610,9 +630,6 @@ fn smooth_vertex(tds: &mut Tetrahedralization, v: u32, star: &mut Vec<u32>) -> b
     if star.iter().any(|&t| !interior(tds, t)) {
         return false;
     }
-    let worst = |tds: &Tetrahedralization, star: &[u32]| {
-        star.iter().map(|&t| tds.quality_ids(&tds.tet_v[t as usize])).fold(f64::INFINITY, f64::min)
-    };
     let valid = |tds: &Tetrahedralization, star: &[u32]| {
         star.iter().all(|&t| {
             let w = tds.tet_v[t as usize];
@@ -620,7 +637,26 @@ fn smooth_vertex(tds: &mut Tetrahedralization, v: u32, star: &mut Vec<u32>) -> b
             orient3d_filtered(q(0), q(1), q(2), q(3)) == Sign::Positive
         })
     };
-    let q0 = worst(tds, star);
+    // the worst quality of the star with `v` where it is now and (the first of) the tets that
+    // have it, or `None` as soon as it is at most `floor` (a position kept only when it beats
+    // `floor` needs no more)
+    let worst_above = |tds: &Tetrahedralization, star: &[u32], first: u32, floor: f64| -> Option<(f64, u32)> {
+        if first != NONE && tds.quality_ids(&tds.tet_v[first as usize]) <= floor {
+            return None;
+        }
+        let mut w = (f64::INFINITY, NONE);
+        for &t in star {
+            let q = tds.quality_ids(&tds.tet_v[t as usize]);
+            if q <= floor {
+                return None;
+            }
+            if q < w.0 {
+                w = (q, t);
+            }
+        }
+        Some(w)
+    };
+    let Some((q0, t0)) = worst_above(tds, star, NONE, f64::NEG_INFINITY) else { return false };
     if q0 > 0.6 {
         return false;
     }
@@ -641,26 +677,24 @@ fn smooth_vertex(tds: &mut Tetrahedralization, v: u32, star: &mut Vec<u32>) -> b
         }
     }
     let c = [c[0] / n, c[1] / n, c[2] / n];
-    let mut best = (q0, old);
+    // (worst quality, position, the star's worst tet there)
+    let mut best = (q0, old, t0);
     for s in [1.0, 0.5, 0.25] {
         let p = [old[0] + s * (c[0] - old[0]), old[1] + s * (c[1] - old[1]), old[2] + s * (c[2] - old[2])];
         tds.points[v as usize] = p;
-        if valid(tds, star) {
-            let q = worst(tds, star);
-            if q > best.0 {
-                best = (q, p);
+        // kept when valid and better: the quality first (it stops early), validity only then
+        if let Some((q, tw)) = worst_above(tds, star, NONE, best.0) {
+            if valid(tds, star) {
+                best = (q, p, tw);
             }
         }
     }
     // gradient steps on the worst tet's quality
     let mut cur = best.1;
+    // the star's worst tet at `cur` (first in star order among equal qualities)
+    let mut tw = best.2;
     let mut step = 0.2 * lmin;
     for _ in 0..20 {
-        tds.points[v as usize] = cur;
-        let (tw, _) = star
-            .iter()
-            .map(|&t| (t, tds.quality_ids(&tds.tet_v[t as usize])))
-            .fold((NONE, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
         if tw == NONE {
             break;
         }
@@ -682,12 +716,13 @@ fn smooth_vertex(tds: &mut Tetrahedralization, v: u32, star: &mut Vec<u32>) -> b
         }
         let p = [cur[0] + step * g[0] / gn, cur[1] + step * g[1] / gn, cur[2] + step * g[2] / gn];
         tds.points[v as usize] = p;
-        let q = if valid(tds, star) { worst(tds, star) } else { f64::NEG_INFINITY };
-        if q > best.0 {
-            best = (q, p);
-            cur = p;
-        } else {
-            step *= 0.5;
+        match worst_above(tds, star, tw, best.0) {
+            Some((q, t)) if valid(tds, star) => {
+                best = (q, p, t);
+                cur = p;
+                tw = t;
+            }
+            _ => step *= 0.5,
         }
     }
     tds.points[v as usize] = best.1;

@@ -417,9 +417,8 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
     }
     tm.improve = t.elapsed().as_secs_f64();
 
-    if params.verify && tds.check_adjacency().is_err() {
-        return Err(TetError::Internal("tetrahedralization invariants broken"));
-    }
+    // (no separate structural check of the whole tetrahedralization here: the final check below
+    // verifies the part that becomes the output, its adjacency included, on the output itself)
 
     // Output: surface points keep their ids; the 8 box corners and any Steiner point left in
     // the exterior (unreferenced by interior tets) are dropped; interior points follow in
@@ -523,13 +522,23 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
     if nt >= tds::MAX_TETS {
         return Err(TetError::CapacityExceeded);
     }
+    let adj = match_faces(mesh)?;
+    let mut face_map: FxHashMap<[u32; 3], u32> = FxHashMap::default();
+    for (i, t) in surface.tris.iter().enumerate() {
+        face_map.entry(flips::face_key([t[0].0, t[1].0, t[2].0])).or_insert(i as u32);
+    }
+    verify_with_adjacency(mesh, surface, &face_map, &adj)
+}
+
+/// The face adjacency of the tets of `mesh` (as [`verify_with_adjacency`] takes it) by
+/// strata-mesh's face map (a counting sort by smallest vertex); its tet face `i` is the one
+/// opposite vertex `i`, as in [`tds::FACE_VERTS`]. A face used by more than two tets is an error.
+fn match_faces(mesh: &VolumeMesh) -> Result<Vec<[u32; 4]>, TetError> {
     let np = mesh.points.len();
     if mesh.tets.iter().any(|t| t.iter().any(|x| x.idx() >= np)) {
         return Err(TetError::Internal("output tet uses a point out of range"));
     }
-    // the faces of the tets, matched by strata-mesh's face map (a counting sort by smallest
-    // vertex); its tet face `i` is the one opposite vertex `i`, as in [`tds::FACE_VERTS`]
-    let mut adj = vec![[NO_FACE; 4]; nt];
+    let mut adj = vec![[NO_FACE; 4]; mesh.tets.len()];
     let mut overused = false;
     visit_faces(mesh, |uses| match uses {
         [_] => {}
@@ -544,11 +553,7 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
     if overused {
         return Err(TetError::Internal("output faces are not conforming"));
     }
-    let mut face_map: FxHashMap<[u32; 3], u32> = FxHashMap::default();
-    for (i, t) in surface.tris.iter().enumerate() {
-        face_map.entry(flips::face_key([t[0].0, t[1].0, t[2].0])).or_insert(i as u32);
-    }
-    verify_with_adjacency(mesh, surface, &face_map, &adj)
+    Ok(adj)
 }
 
 /// "No neighbour" in the face adjacency [`verify_with_adjacency`] takes.
@@ -655,4 +660,60 @@ fn verify_with_adjacency(
         return Err(TetError::Internal("tet volumes do not add up to the enclosed volume"));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strata_mesh::shapes;
+
+    /// The certificate check rejects a wrong adjacency as well as a wrong mesh.
+    #[test]
+    fn verify_with_adjacency_checks_the_certificate() {
+        let body = shapes::box_surface([0.0; 3], [1.0; 3], 2);
+        let mut bx = shapes::box_surface([-4.0; 3], [5.0; 3], 1);
+        for t in bx.tris.iter_mut() {
+            t.swap(1, 2);
+        }
+        let mut s = body.clone();
+        s.append(&bx);
+        let out = tetrahedralize_surface(&s, &TetParams::default().with_refine(false)).expect("fill");
+        let m = &out.mesh;
+        let adj = match_faces(m).expect("faces");
+        let cons = recover::Constraints::new(s.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect());
+        assert!(verify_with_adjacency(m, &s, &cons.face_map, &adj).is_ok());
+        // an interior pair cut: both faces then claim to be surface triangles, which they are not
+        let (k, f) =
+            (0..adj.len()).flat_map(|k| (0..4).map(move |f| (k, f))).find(|&(k, f)| adj[k][f] != NO_FACE).unwrap();
+        let mut bad = adj.clone();
+        let o = bad[k][f];
+        bad[k][f] = NO_FACE;
+        bad[(o >> 2) as usize][(o & 3) as usize] = NO_FACE;
+        assert!(verify_with_adjacency(m, &s, &cons.face_map, &bad).is_err());
+        // a one-sided link
+        let mut bad = adj.clone();
+        bad[(o >> 2) as usize][(o & 3) as usize] = NO_FACE;
+        assert!(verify_with_adjacency(m, &s, &cons.face_map, &bad).is_err());
+        // a pair that is not the same triangle: face f of k linked to another face of its neighbour
+        let mut bad = adj.clone();
+        let g = ((o & 3) + 1) % 4;
+        bad[k][f] = (o & !3) | g;
+        assert!(verify_with_adjacency(m, &s, &cons.face_map, &bad).is_err());
+        // a surface triangle claimed as an interior pair between two tets: find a boundary face and
+        // link it to itself
+        let (k2, f2) =
+            (0..adj.len()).flat_map(|k| (0..4).map(move |f| (k, f))).find(|&(k, f)| adj[k][f] == NO_FACE).unwrap();
+        let mut bad = adj.clone();
+        bad[k2][f2] = (k2 * 4 + f2) as u32;
+        assert!(verify_with_adjacency(m, &s, &cons.face_map, &bad).is_err());
+        // the adjacency of another mesh: tets reordered but the certificate left as it was
+        let mut m2 = m.clone();
+        m2.tets.swap(0, 1);
+        assert!(verify_with_adjacency(&m2, &s, &cons.face_map, &adj).is_err());
+        // a surface triangle missing from the map
+        let mut map2 = cons.face_map.clone();
+        let key = flips::face_key([s.tris[3][0].0, s.tris[3][1].0, s.tris[3][2].0]);
+        map2.remove(&key);
+        assert!(verify_with_adjacency(m, &s, &map2, &adj).is_err());
+    }
 }

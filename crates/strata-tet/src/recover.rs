@@ -195,16 +195,32 @@ impl Tetrahedralization {
 /// True when the (finite) tet `v` meets one of the triangles `tris` (an edge of the tet hits a
 /// closed triangle transversally) or one of the segments `segs` (the segment crosses an edge
 /// of the tet coplanarly, or hits a face of it).
-pub(crate) fn row_touched(pts: &[[f64; 3]], v: &[u32; 4], tris: &[[u32; 3]], segs: &[(u32, u32)]) -> bool {
+///
+/// `sides`, when given, memoizes the side of each tet vertex with respect to each triangle's
+/// plane for calls with the same `tris` (many tets share vertices: near a fine surface the
+/// neighbouring vertices lie almost on the triangle's plane, where the exact predicate is slow).
+pub(crate) fn row_touched(
+    pts: &[[f64; 3]],
+    v: &[u32; 4],
+    tris: &[[u32; 3]],
+    segs: &[(u32, u32)],
+    sides: Option<&SideMemo>,
+) -> bool {
     if v.contains(&GHOST) {
         return false;
     }
     let p = |x: u32| &pts[x as usize];
-    for tri in tris {
+    for (ti, tri) in tris.iter().enumerate() {
         // the side of each tet vertex once (4 orientations instead of 2 per edge); only the
         // edges with ends strictly on opposite sides can cross (seg_hits_tri_closed)
         let (ta, tb, tc) = (p(tri[0]), p(tri[1]), p(tri[2]));
-        let side = v.map(|x| if tri.contains(&x) { Sign::Zero } else { o3d(ta, tb, tc, p(x)) });
+        let side = v.map(|x| {
+            if tri.contains(&x) {
+                return Sign::Zero;
+            }
+            let Some(memo) = sides else { return o3d(ta, tb, tc, p(x)) };
+            *memo.0.borrow_mut().entry((ti as u32, x)).or_insert_with(|| o3d(ta, tb, tc, p(x)))
+        });
         let pos = side.contains(&Sign::Positive);
         let neg = side.contains(&Sign::Negative);
         if !(pos && neg) {
@@ -243,6 +259,11 @@ pub(crate) fn row_touched(pts: &[[f64; 3]], v: &[u32; 4], tris: &[[u32; 3]], seg
     }
     false
 }
+
+/// The sides of vertices with respect to the planes of a fixed list of triangles, keyed by
+/// (index in the list, vertex): a memo of exact `orient3d` signs for [`row_touched`].
+#[derive(Default)]
+pub(crate) struct SideMemo(std::cell::RefCell<FxHashMap<(u32, u32), Sign>>);
 
 /// Outcome of one cavity attempt.
 enum Attempt {
@@ -381,7 +402,10 @@ impl<'a> Recovery<'a> {
         // the tets meeting the disk, kept current through the flips: a flip changes only the
         // tets it replaces (the search from the vertex stars at every step was 90% of the
         // recovery's time)
-        let mut cav = self.touched_tets(tris, segs);
+        // the points do not move and the disk is fixed: one memo of vertex sides for all the tests
+        let memo = &SideMemo::default();
+        let mut cav = self.touched_tets(tris, segs, memo);
+        let memo = Some(memo);
         for _iter in 0..256 {
             if self.budget == 0 {
                 return Err(TetError::BudgetExceeded { stage: "boundary recovery" });
@@ -394,15 +418,16 @@ impl<'a> Recovery<'a> {
                 return Ok(false);
             }
             let pts = &self.tds.points;
-            let cnt = |rows: &[[u32; 4]]| rows.iter().filter(|r| row_touched(pts, r, tris, segs)).count() as i64;
+            let cnt = |rows: &[[u32; 4]]| rows.iter().filter(|r| row_touched(pts, r, tris, segs, memo)).count() as i64;
             let mut best: Option<(i64, f64, Vec<u32>, Vec<[u32; 4]>)> = None;
             let mut tried: FxHashSet<(u32, u32)> = FxHashSet::default();
             for &t in &cav {
                 for f in 0..4 {
                     if let Some((old, rows)) = self.tds.flip23_rows(t, f) {
-                        let before =
-                            old.iter().filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs)).count()
-                                as i64;
+                        let before = old
+                            .iter()
+                            .filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs, memo))
+                            .count() as i64;
                         let d = cnt(&rows) - before;
                         let q = rows.iter().map(|r| self.tds.quality_ids(r)).fold(f64::INFINITY, f64::min);
                         if d < 0 && best.as_ref().map_or(true, |b| (d, -q) < (b.0, -b.1)) {
@@ -418,13 +443,14 @@ impl<'a> Recovery<'a> {
                         continue;
                     }
                     let mut cost = |x: u32, y: u32, z: u32| -> u32 {
-                        (row_touched(pts, &[x, y, z, b], tris, segs) as u32)
-                            + (row_touched(pts, &[x, z, y, a], tris, segs) as u32)
+                        (row_touched(pts, &[x, y, z, b], tris, segs, memo) as u32)
+                            + (row_touched(pts, &[x, z, y, a], tris, segs, memo) as u32)
                     };
                     if let Some((old, rows, c, q)) = self.tds.edge_removal_rows(a, b, t, 10, &mut cost) {
-                        let before =
-                            old.iter().filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs)).count()
-                                as i64;
+                        let before = old
+                            .iter()
+                            .filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs, memo))
+                            .count() as i64;
                         let d = c as i64 - before;
                         if d < 0 && best.as_ref().map_or(true, |bb| (d, -q) < (bb.0, -bb.1)) {
                             best = Some((d, q, old, rows));
@@ -439,7 +465,7 @@ impl<'a> Recovery<'a> {
                         cav.retain(|t| !old.contains(t));
                         let tds = &*self.tds;
                         cav.extend(ids.into_iter().filter(|&t| {
-                            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs)
+                            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs, memo)
                         }));
                     }
                 },
@@ -452,13 +478,13 @@ impl<'a> Recovery<'a> {
     /// Tets (finite, live) whose interior meets one of the triangles `tris` or one of the
     /// segments `segs`, found by BFS from the stars of their vertices across unconstrained
     /// faces.
-    fn touched_tets(&mut self, tris: &[[u32; 3]], segs: &[(u32, u32)]) -> Vec<u32> {
+    fn touched_tets(&mut self, tris: &[[u32; 3]], segs: &[(u32, u32)], memo: &SideMemo) -> Vec<u32> {
         let mut verts: Vec<u32> = tris.iter().flat_map(|t| t.iter().copied()).collect();
         verts.sort_unstable();
         verts.dedup();
         let tds = &mut *self.tds;
         let touched = |tds: &Tetrahedralization, t: u32| -> bool {
-            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs)
+            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs, Some(memo))
         };
         let mut out = Vec::new();
         let mut star = Vec::new();
@@ -530,7 +556,7 @@ impl<'a> Recovery<'a> {
                 segs.push(e);
             }
         }
-        let mut cav = self.touched_tets(&tris, &segs);
+        let mut cav = self.touched_tets(&tris, &segs, &SideMemo::default());
         if cav.is_empty() || cav.len() > 20_000 {
             return Ok(false);
         }
