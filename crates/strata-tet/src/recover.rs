@@ -103,8 +103,9 @@ pub fn seg_cross_tri(p: &[f64; 3], q: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: 
 }
 
 /// Like [`seg_cross_tri`] but also true when the segment passes through an edge or a vertex of
-/// the triangle (closed triangle, open segment, transversal).
-#[inline]
+/// the triangle (closed triangle, open segment, transversal). The reference for the face tests
+/// of [`row_touched`], which evaluates them sharing the orientations of the tet's edges.
+#[cfg(test)]
 pub(crate) fn seg_hits_tri_closed(p: &[f64; 3], q: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
     let o1 = o3d(a, b, c, p);
     let o2 = o3d(a, b, c, q);
@@ -195,32 +196,16 @@ impl Tetrahedralization {
 /// True when the (finite) tet `v` meets one of the triangles `tris` (an edge of the tet hits a
 /// closed triangle transversally) or one of the segments `segs` (the segment crosses an edge
 /// of the tet coplanarly, or hits a face of it).
-///
-/// `sides`, when given, memoizes the side of each tet vertex with respect to each triangle's
-/// plane for calls with the same `tris` (many tets share vertices: near a fine surface the
-/// neighbouring vertices lie almost on the triangle's plane, where the exact predicate is slow).
-pub(crate) fn row_touched(
-    pts: &[[f64; 3]],
-    v: &[u32; 4],
-    tris: &[[u32; 3]],
-    segs: &[(u32, u32)],
-    sides: Option<&SideMemo>,
-) -> bool {
+pub(crate) fn row_touched(pts: &[[f64; 3]], v: &[u32; 4], tris: &[[u32; 3]], segs: &[(u32, u32)]) -> bool {
     if v.contains(&GHOST) {
         return false;
     }
     let p = |x: u32| &pts[x as usize];
-    for (ti, tri) in tris.iter().enumerate() {
+    for tri in tris {
         // the side of each tet vertex once (4 orientations instead of 2 per edge); only the
         // edges with ends strictly on opposite sides can cross (seg_hits_tri_closed)
         let (ta, tb, tc) = (p(tri[0]), p(tri[1]), p(tri[2]));
-        let side = v.map(|x| {
-            if tri.contains(&x) {
-                return Sign::Zero;
-            }
-            let Some(memo) = sides else { return o3d(ta, tb, tc, p(x)) };
-            *memo.0.borrow_mut().entry((ti as u32, x)).or_insert_with(|| o3d(ta, tb, tc, p(x)))
-        });
+        let side = v.map(|x| if tri.contains(&x) { Sign::Zero } else { o3d(ta, tb, tc, p(x)) });
         let pos = side.contains(&Sign::Positive);
         let neg = side.contains(&Sign::Negative);
         if !(pos && neg) {
@@ -238,21 +223,45 @@ pub(crate) fn row_touched(
         }
     }
     for &(a, b) in segs {
-        for [i, j] in EDGES {
-            let (x, y) = (v[i], v[j]);
+        let (pa, pb) = (p(a), p(b));
+        // the orientation of the segment's line against each tet edge not at one of its ends, once:
+        // it decides the coplanarity test of the edge and is one of the three tests of each face
+        let mut eo = [None; 6];
+        for (e, [i, j]) in EDGES.iter().enumerate() {
+            let (x, y) = (v[*i], v[*j]);
             if x == a || x == b || y == a || y == b {
                 continue;
             }
-            if seg_cross_seg(p(a), p(b), p(x), p(y)) {
+            let o = o3d(pa, pb, p(x), p(y));
+            if o == Sign::Zero && seg_cross_seg(pa, pb, p(x), p(y)) {
                 return true;
             }
+            eo[e] = Some(o);
         }
         for fv in FACE_VERTS {
             let fv = [v[fv[0]], v[fv[1]], v[fv[2]]];
             if fv.contains(&a) || fv.contains(&b) {
                 continue;
             }
-            if seg_hits_tri_closed(p(a), p(b), p(fv[0]), p(fv[1]), p(fv[2])) {
+            // seg_hits_tri_closed(pa, pb, face) with its line tests read from `eo`
+            let s = [(fv[0], fv[1]), (fv[1], fv[2]), (fv[2], fv[0])].map(|(x, y)| {
+                let i = v.iter().position(|&w| w == x).unwrap_or(0);
+                let j = v.iter().position(|&w| w == y).unwrap_or(0);
+                let e = EDGES.iter().position(|&[u, w]| (u, w) == (i.min(j), i.max(j))).unwrap_or(0);
+                let o = eo[e].unwrap_or(Sign::Zero);
+                if i < j {
+                    o
+                } else {
+                    flip_sign(o)
+                }
+            });
+            if s.contains(&Sign::Positive) && s.contains(&Sign::Negative) {
+                continue;
+            }
+            let (f0, f1, f2) = (p(fv[0]), p(fv[1]), p(fv[2]));
+            let o1 = o3d(f0, f1, f2, pa);
+            let o2 = o3d(f0, f1, f2, pb);
+            if o1 != Sign::Zero && o2 != Sign::Zero && o1 != o2 {
                 return true;
             }
         }
@@ -260,10 +269,15 @@ pub(crate) fn row_touched(
     false
 }
 
-/// The sides of vertices with respect to the planes of a fixed list of triangles, keyed by
-/// (index in the list, vertex): a memo of exact `orient3d` signs for [`row_touched`].
-#[derive(Default)]
-pub(crate) struct SideMemo(std::cell::RefCell<FxHashMap<(u32, u32), Sign>>);
+/// The opposite sign.
+#[inline]
+fn flip_sign(s: Sign) -> Sign {
+    match s {
+        Sign::Positive => Sign::Negative,
+        Sign::Negative => Sign::Positive,
+        Sign::Zero => Sign::Zero,
+    }
+}
 
 /// Outcome of one cavity attempt.
 enum Attempt {
@@ -402,10 +416,7 @@ impl<'a> Recovery<'a> {
         // the tets meeting the disk, kept current through the flips: a flip changes only the
         // tets it replaces (the search from the vertex stars at every step was 90% of the
         // recovery's time)
-        // the points do not move and the disk is fixed: one memo of vertex sides for all the tests
-        let memo = &SideMemo::default();
-        let mut cav = self.touched_tets(tris, segs, memo);
-        let memo = Some(memo);
+        let mut cav = self.touched_tets(tris, segs);
         for _iter in 0..256 {
             if self.budget == 0 {
                 return Err(TetError::BudgetExceeded { stage: "boundary recovery" });
@@ -418,16 +429,15 @@ impl<'a> Recovery<'a> {
                 return Ok(false);
             }
             let pts = &self.tds.points;
-            let cnt = |rows: &[[u32; 4]]| rows.iter().filter(|r| row_touched(pts, r, tris, segs, memo)).count() as i64;
+            let cnt = |rows: &[[u32; 4]]| rows.iter().filter(|r| row_touched(pts, r, tris, segs)).count() as i64;
             let mut best: Option<(i64, f64, Vec<u32>, Vec<[u32; 4]>)> = None;
             let mut tried: FxHashSet<(u32, u32)> = FxHashSet::default();
             for &t in &cav {
                 for f in 0..4 {
                     if let Some((old, rows)) = self.tds.flip23_rows(t, f) {
-                        let before = old
-                            .iter()
-                            .filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs, memo))
-                            .count() as i64;
+                        let before =
+                            old.iter().filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs)).count()
+                                as i64;
                         let d = cnt(&rows) - before;
                         let q = rows.iter().map(|r| self.tds.quality_ids(r)).fold(f64::INFINITY, f64::min);
                         if d < 0 && best.as_ref().map_or(true, |b| (d, -q) < (b.0, -b.1)) {
@@ -443,14 +453,13 @@ impl<'a> Recovery<'a> {
                         continue;
                     }
                     let mut cost = |x: u32, y: u32, z: u32| -> u32 {
-                        (row_touched(pts, &[x, y, z, b], tris, segs, memo) as u32)
-                            + (row_touched(pts, &[x, z, y, a], tris, segs, memo) as u32)
+                        (row_touched(pts, &[x, y, z, b], tris, segs) as u32)
+                            + (row_touched(pts, &[x, z, y, a], tris, segs) as u32)
                     };
                     if let Some((old, rows, c, q)) = self.tds.edge_removal_rows(a, b, t, 10, &mut cost) {
-                        let before = old
-                            .iter()
-                            .filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs, memo))
-                            .count() as i64;
+                        let before =
+                            old.iter().filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs)).count()
+                                as i64;
                         let d = c as i64 - before;
                         if d < 0 && best.as_ref().map_or(true, |bb| (d, -q) < (bb.0, -bb.1)) {
                             best = Some((d, q, old, rows));
@@ -465,7 +474,7 @@ impl<'a> Recovery<'a> {
                         cav.retain(|t| !old.contains(t));
                         let tds = &*self.tds;
                         cav.extend(ids.into_iter().filter(|&t| {
-                            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs, memo)
+                            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs)
                         }));
                     }
                 },
@@ -478,13 +487,13 @@ impl<'a> Recovery<'a> {
     /// Tets (finite, live) whose interior meets one of the triangles `tris` or one of the
     /// segments `segs`, found by BFS from the stars of their vertices across unconstrained
     /// faces.
-    fn touched_tets(&mut self, tris: &[[u32; 3]], segs: &[(u32, u32)], memo: &SideMemo) -> Vec<u32> {
+    fn touched_tets(&mut self, tris: &[[u32; 3]], segs: &[(u32, u32)]) -> Vec<u32> {
         let mut verts: Vec<u32> = tris.iter().flat_map(|t| t.iter().copied()).collect();
         verts.sort_unstable();
         verts.dedup();
         let tds = &mut *self.tds;
         let touched = |tds: &Tetrahedralization, t: u32| -> bool {
-            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs, Some(memo))
+            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs)
         };
         let mut out = Vec::new();
         let mut star = Vec::new();
@@ -556,7 +565,7 @@ impl<'a> Recovery<'a> {
                 segs.push(e);
             }
         }
-        let mut cav = self.touched_tets(&tris, &segs, &SideMemo::default());
+        let mut cav = self.touched_tets(&tris, &segs);
         if cav.is_empty() || cav.len() > 20_000 {
             return Ok(false);
         }
@@ -954,4 +963,55 @@ fn solve4(mut a: [[f64; 5]; 4]) -> Option<[f64; 4]> {
         }
     }
     Some([a[0][4] / a[0][0], a[1][4] / a[1][1], a[2][4] / a[2][2], a[3][4] / a[3][3]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hilbert::SplitMix;
+
+    /// `row_touched` on segments agrees with the plain edge-by-edge and face-by-face tests
+    /// (`seg_cross_seg`, `seg_hits_tri_closed`), on grid points (many coplanar and collinear
+    /// configurations) and on random ones.
+    #[test]
+    fn row_touched_segments_match_the_reference() {
+        let mut rng = SplitMix(5);
+        let reference = |pts: &[[f64; 3]], v: &[u32; 4], a: u32, b: u32| {
+            let p = |x: u32| &pts[x as usize];
+            EDGES.iter().any(|&[i, j]| {
+                let (x, y) = (v[i], v[j]);
+                !(x == a || x == b || y == a || y == b) && seg_cross_seg(p(a), p(b), p(x), p(y))
+            }) || FACE_VERTS.iter().any(|f| {
+                let fv = [v[f[0]], v[f[1]], v[f[2]]];
+                !(fv.contains(&a) || fv.contains(&b)) && seg_hits_tri_closed(p(a), p(b), p(fv[0]), p(fv[1]), p(fv[2]))
+            })
+        };
+        let mut hits = 0;
+        for grid in [true, false] {
+            let pts: Vec<[f64; 3]> = (0..40)
+                .map(|_| {
+                    if grid {
+                        [rng.below(3) as f64, rng.below(3) as f64, rng.below(3) as f64]
+                    } else {
+                        [rng.unit(), rng.unit(), rng.unit()]
+                    }
+                })
+                .collect();
+            for _ in 0..20_000 {
+                let mut v = [0u32; 4];
+                for k in 0..4 {
+                    v[k] = rng.below(pts.len()) as u32;
+                }
+                let (a, b) = (rng.below(pts.len()) as u32, rng.below(pts.len()) as u32);
+                let distinct = |xs: &[u32]| xs.iter().enumerate().all(|(i, x)| !xs[..i].contains(x));
+                if !distinct(&v) || a == b || pts[a as usize] == pts[b as usize] {
+                    continue;
+                }
+                let want = reference(&pts, &v, a, b);
+                hits += want as usize;
+                assert_eq!(row_touched(&pts, &v, &[], &[(a, b)]), want, "{v:?} {a} {b}");
+            }
+        }
+        assert!(hits > 100, "{hits}");
+    }
 }
