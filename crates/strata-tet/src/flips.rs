@@ -143,6 +143,36 @@ impl Tetrahedralization {
         Ok(Some(ids))
     }
 
+    /// [`Tetrahedralization::edge_ring`] that gives up (false) once the ring has more than `max`
+    /// tets, for callers that have no use for longer rings.
+    pub(crate) fn edge_ring_at_most(&self, a: u32, b: u32, t0: u32, max: usize, out: &mut Vec<(u32, u32)>) -> bool {
+        out.clear();
+        let mut t = t0;
+        while out.len() < max {
+            let v = self.tet_v[t as usize];
+            let (mut ia, mut ib) = (4, 4);
+            for (k, &x) in v.iter().enumerate() {
+                if x == a {
+                    ia = k;
+                } else if x == b {
+                    ib = k;
+                }
+            }
+            if ia == 4 || ib == 4 {
+                return false;
+            }
+            let (c, d) = other_two(ia, ib);
+            // orient(a, b, c, d) positive iff the permutation (ia, ib, c, d) is even
+            let c = if perm_even([ia, ib, c, d]) { c } else { d };
+            out.push((t, v[c]));
+            t = self.neighbor(t, c);
+            if t == t0 {
+                return true;
+            }
+        }
+        false
+    }
+
     /// The 2-3 flip of face `f` of tet `t`: the rows of the three tets around the edge joining
     /// the two apexes, if all are positive and the face is unconstrained and finite.
     pub(crate) fn flip23_rows(&self, t: u32, f: usize) -> Option<([u32; 2], [[u32; 4]; 3])> {

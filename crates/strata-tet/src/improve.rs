@@ -318,7 +318,8 @@ fn flip_bad(tds: &mut Tetrahedralization, cons: &Constraints, t: u32) -> Result<
     let mut best: Option<(f64, Vec<u32>, Vec<[u32; 4]>)> = None;
     for [i, j] in EDGES {
         let (a, b) = (v[i], v[j]);
-        if !tds.edge_ring(a, b, t, &mut ring) || ring.iter().any(|&(u, _)| !interior(tds, u)) {
+        // (edge removal takes rings of at most 9 tets)
+        if !tds.edge_ring_at_most(a, b, t, 9, &mut ring) || ring.iter().any(|&(u, _)| !interior(tds, u)) {
             continue;
         }
         let worst = ring.iter().map(|&(u, _)| tds.quality_ids(&tds.tet_v[u as usize])).fold(f64::INFINITY, f64::min);
