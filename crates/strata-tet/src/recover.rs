@@ -103,8 +103,9 @@ pub fn seg_cross_tri(p: &[f64; 3], q: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: 
 }
 
 /// Like [`seg_cross_tri`] but also true when the segment passes through an edge or a vertex of
-/// the triangle (closed triangle, open segment, transversal).
-#[inline]
+/// the triangle (closed triangle, open segment, transversal). The reference for the face tests
+/// of [`row_touched`], which evaluates them sharing the orientations of the tet's edges.
+#[cfg(test)]
 pub(crate) fn seg_hits_tri_closed(p: &[f64; 3], q: &[f64; 3], a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
     let o1 = o3d(a, b, c, p);
     let o2 = o3d(a, b, c, q);
@@ -222,26 +223,60 @@ pub(crate) fn row_touched(pts: &[[f64; 3]], v: &[u32; 4], tris: &[[u32; 3]], seg
         }
     }
     for &(a, b) in segs {
-        for [i, j] in EDGES {
-            let (x, y) = (v[i], v[j]);
+        let (pa, pb) = (p(a), p(b));
+        // the orientation of the segment's line against each tet edge not at one of its ends, once:
+        // it decides the coplanarity test of the edge and is one of the three tests of each face
+        let mut eo = [None; 6];
+        for (e, [i, j]) in EDGES.iter().enumerate() {
+            let (x, y) = (v[*i], v[*j]);
             if x == a || x == b || y == a || y == b {
                 continue;
             }
-            if seg_cross_seg(p(a), p(b), p(x), p(y)) {
+            let o = o3d(pa, pb, p(x), p(y));
+            if o == Sign::Zero && seg_cross_seg(pa, pb, p(x), p(y)) {
                 return true;
             }
+            eo[e] = Some(o);
         }
         for fv in FACE_VERTS {
             let fv = [v[fv[0]], v[fv[1]], v[fv[2]]];
             if fv.contains(&a) || fv.contains(&b) {
                 continue;
             }
-            if seg_hits_tri_closed(p(a), p(b), p(fv[0]), p(fv[1]), p(fv[2])) {
+            // seg_hits_tri_closed(pa, pb, face) with its line tests read from `eo`
+            let s = [(fv[0], fv[1]), (fv[1], fv[2]), (fv[2], fv[0])].map(|(x, y)| {
+                let i = v.iter().position(|&w| w == x).unwrap_or(0);
+                let j = v.iter().position(|&w| w == y).unwrap_or(0);
+                let e = EDGES.iter().position(|&[u, w]| (u, w) == (i.min(j), i.max(j))).unwrap_or(0);
+                let o = eo[e].unwrap_or(Sign::Zero);
+                if i < j {
+                    o
+                } else {
+                    flip_sign(o)
+                }
+            });
+            if s.contains(&Sign::Positive) && s.contains(&Sign::Negative) {
+                continue;
+            }
+            let (f0, f1, f2) = (p(fv[0]), p(fv[1]), p(fv[2]));
+            let o1 = o3d(f0, f1, f2, pa);
+            let o2 = o3d(f0, f1, f2, pb);
+            if o1 != Sign::Zero && o2 != Sign::Zero && o1 != o2 {
                 return true;
             }
         }
     }
     false
+}
+
+/// The opposite sign.
+#[inline]
+fn flip_sign(s: Sign) -> Sign {
+    match s {
+        Sign::Positive => Sign::Negative,
+        Sign::Negative => Sign::Positive,
+        Sign::Zero => Sign::Zero,
+    }
 }
 
 /// Outcome of one cavity attempt.
@@ -928,4 +963,55 @@ fn solve4(mut a: [[f64; 5]; 4]) -> Option<[f64; 4]> {
         }
     }
     Some([a[0][4] / a[0][0], a[1][4] / a[1][1], a[2][4] / a[2][2], a[3][4] / a[3][3]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hilbert::SplitMix;
+
+    /// `row_touched` on segments agrees with the plain edge-by-edge and face-by-face tests
+    /// (`seg_cross_seg`, `seg_hits_tri_closed`), on grid points (many coplanar and collinear
+    /// configurations) and on random ones.
+    #[test]
+    fn row_touched_segments_match_the_reference() {
+        let mut rng = SplitMix(5);
+        let reference = |pts: &[[f64; 3]], v: &[u32; 4], a: u32, b: u32| {
+            let p = |x: u32| &pts[x as usize];
+            EDGES.iter().any(|&[i, j]| {
+                let (x, y) = (v[i], v[j]);
+                !(x == a || x == b || y == a || y == b) && seg_cross_seg(p(a), p(b), p(x), p(y))
+            }) || FACE_VERTS.iter().any(|f| {
+                let fv = [v[f[0]], v[f[1]], v[f[2]]];
+                !(fv.contains(&a) || fv.contains(&b)) && seg_hits_tri_closed(p(a), p(b), p(fv[0]), p(fv[1]), p(fv[2]))
+            })
+        };
+        let mut hits = 0;
+        for grid in [true, false] {
+            let pts: Vec<[f64; 3]> = (0..40)
+                .map(|_| {
+                    if grid {
+                        [rng.below(3) as f64, rng.below(3) as f64, rng.below(3) as f64]
+                    } else {
+                        [rng.unit(), rng.unit(), rng.unit()]
+                    }
+                })
+                .collect();
+            for _ in 0..20_000 {
+                let mut v = [0u32; 4];
+                for k in 0..4 {
+                    v[k] = rng.below(pts.len()) as u32;
+                }
+                let (a, b) = (rng.below(pts.len()) as u32, rng.below(pts.len()) as u32);
+                let distinct = |xs: &[u32]| xs.iter().enumerate().all(|(i, x)| !xs[..i].contains(x));
+                if !distinct(&v) || a == b || pts[a as usize] == pts[b as usize] {
+                    continue;
+                }
+                let want = reference(&pts, &v, a, b);
+                hits += want as usize;
+                assert_eq!(row_touched(&pts, &v, &[], &[(a, b)]), want, "{v:?} {a} {b}");
+            }
+        }
+        assert!(hits > 100, "{hits}");
+    }
 }
