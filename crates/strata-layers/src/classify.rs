@@ -30,6 +30,9 @@ pub struct FrontGeometry {
     /// Per node: active and flat ([`is_flat`] of its face normals with the flat angle given
     /// to [`FrontGeometry::compute_for_layer`]; all `false` after [`FrontGeometry::compute`]).
     pub flat: Vec<bool>,
+    /// Work arrays of the per-layer computation, kept across layers (no per-layer allocation).
+    needs_angles: Vec<bool>,
+    count: Vec<u32>,
 }
 
 /// Triangle shape quality `4√3·Area / (l1² + l2² + l3²)` ∈ [0, 1] (1 for equilateral) and unit
@@ -102,9 +105,12 @@ impl FrontGeometry {
         out.flat.clear();
         out.flat.resize(nn, false);
         // whether a node needs its fluid angles (see compute_for_layer)
-        let mut needs_angles = vec![true; nn];
+        let mut needs_angles = std::mem::take(&mut out.needs_angles);
+        needs_angles.clear();
+        needs_angles.resize(nn, true);
         if let Some(deg) = flat_deg {
             let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
+            let cos_flat = flat_deg_cos(deg);
             for i in 0..nn {
                 if !front.is_active(i) {
                     needs_angles[i] = false;
@@ -112,11 +118,13 @@ impl FrontGeometry {
                 }
                 normals.clear();
                 normals.extend(front.node_faces.row(i).iter().map(|&f| out.face_normal[f as usize]));
-                out.flat[i] = is_flat(&normals, deg);
+                out.flat[i] = is_flat_cos(&normals, cos_flat);
                 needs_angles[i] = !out.flat[i];
             }
         }
-        let mut count = vec![0u32; nn];
+        let mut count = std::mem::take(&mut out.count);
+        count.clear();
+        count.resize(nn, 0);
         for (f, t) in front.faces.iter().enumerate() {
             for e in 0..3 {
                 let adj = front.face_adj[f][e];
@@ -150,12 +158,25 @@ impl FrontGeometry {
             out.beta[v] = if count[v] > 0 { out.beta[v] / c } else { 180.0 };
             out.spacing[v] /= c;
         }
+        out.needs_angles = needs_angles;
+        out.count = count;
     }
 }
 
 /// True when every pair of the normals is within `flat_deg` (the paper's 5° flat test).
 pub fn is_flat(normals: &[[f64; 3]], flat_deg: f64) -> bool {
-    let c = flat_deg.to_radians().cos();
+    is_flat_cos(normals, flat_deg_cos(flat_deg))
+}
+
+/// The cosine [`is_flat`] compares with (computed once per layer by the layer loop).
+#[inline]
+fn flat_deg_cos(flat_deg: f64) -> f64 {
+    flat_deg.to_radians().cos()
+}
+
+/// [`is_flat`] with the cosine of the flat angle given.
+#[inline]
+fn is_flat_cos(normals: &[[f64; 3]], c: f64) -> bool {
     for i in 0..normals.len() {
         for j in i + 1..normals.len() {
             if dot(normals[i], normals[j]) <= c {

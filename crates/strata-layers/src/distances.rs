@@ -23,15 +23,48 @@ pub fn corner_factor(class: NodeClass, q_deg: f64, alpha_min: f64, alpha_max: f6
     a.clamp(alpha_min, alpha_max)
 }
 
+/// Per-node work arrays of [`compute_steps_with`], kept across layers.
+#[derive(Clone, Debug, Default)]
+pub struct StepScratch {
+    log_a: Vec<f64>,
+    next: Vec<f64>,
+    active: Vec<bool>,
+    normals: Vec<[f64; 3]>,
+    /// Nodes that may hold a non-zero `log_a` in the current smoothing iteration.
+    work: Vec<u32>,
+    next_work: Vec<u32>,
+    in_work: Vec<bool>,
+}
+
 /// Computes `front.node_step` for the active nodes of layer `m` (1-based) and stops the nodes
 /// that reach the isotropic transition.
 pub fn compute_steps(front: &mut Front, geo: &FrontGeometry, m: u32, p: &ResolvedParams) {
+    compute_steps_with(front, geo, m, p, &mut StepScratch::default());
+}
+
+/// [`compute_steps`] with caller-owned work arrays (same result for any `scratch`).
+///
+/// The log-α smoothing only visits the nodes that can be non-zero: an active node whose own
+/// value and whose active neighbours' values are all `+0.0` gets `0.5·0 + 0.5·0/c = +0.0`
+/// again, so each iteration updates the nodes holding a non-zero value and their neighbours
+/// (in node order; the same values as the sweep over every node).
+pub fn compute_steps_with(
+    front: &mut Front,
+    geo: &FrontGeometry,
+    m: u32,
+    p: &ResolvedParams,
+    scratch: &mut StepScratch,
+) {
     let nn = front.num_nodes();
     let t = &p.tuning;
-    let mut log_a = vec![0.0; nn];
-    let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
+    let StepScratch { log_a, next, active, normals, work, next_work, in_work } = scratch;
+    log_a.clear();
+    log_a.resize(nn, 0.0);
+    active.clear();
+    active.extend((0..nn).map(|i| front.is_active(i)));
+    work.clear();
     for i in 0..nn {
-        if !front.is_active(i) {
+        if !active[i] {
             continue;
         }
         let class = front.node_class[i];
@@ -39,21 +72,37 @@ pub fn compute_steps(front: &mut Front, geo: &FrontGeometry, m: u32, p: &Resolve
         let q = if matches!(class, NodeClass::Concave | NodeClass::Convex) {
             normals.clear();
             normals.extend(front.node_faces.row(i).iter().map(|&f| geo.face_normal[f as usize]));
-            q_angle_deg(front.node_dir[i], &normals)
+            q_angle_deg(front.node_dir[i], normals)
         } else {
             0.0
         };
         // ln(1) = +0 exactly (flat and saddle nodes, unclamped): skip the logarithm
         let a = corner_factor(class, q, t.alpha_min, t.alpha_max);
         log_a[i] = if a == 1.0 { 0.0 } else { a.ln() };
+        if log_a[i] != 0.0 {
+            work.push(i as u32);
+        }
     }
-    let mut next = log_a.clone();
-    let active: Vec<bool> = (0..nn).map(|i| front.is_active(i)).collect();
+    next.clear();
+    next.extend_from_slice(log_a);
+    in_work.clear();
+    in_work.resize(nn, false);
     for _ in 0..t.distance_smoothing_iters {
-        for i in 0..nn {
-            if !active[i] {
-                continue;
+        // the nodes to update: the non-zero ones and their neighbours, in node order
+        next_work.clear();
+        for &c in work.iter() {
+            let c = c as usize;
+            for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
+                if active[j] && !in_work[j] {
+                    in_work[j] = true;
+                    next_work.push(j as u32);
+                }
             }
+        }
+        next_work.sort_unstable();
+        for &i in next_work.iter() {
+            let i = i as usize;
+            in_work[i] = false;
             let (mut s, mut c) = (0.0, 0usize);
             for j in front.node_nbrs.row(i) {
                 if active[j.idx()] {
@@ -65,7 +114,11 @@ pub fn compute_steps(front: &mut Front, geo: &FrontGeometry, m: u32, p: &Resolve
                 next[i] = 0.5 * log_a[i] + 0.5 * s / c as f64;
             }
         }
-        log_a.copy_from_slice(&next);
+        for &i in next_work.iter() {
+            log_a[i as usize] = next[i as usize];
+        }
+        work.clear();
+        work.extend(next_work.iter().copied().filter(|&i| log_a[i as usize] != 0.0));
     }
     let grow = p.growth.powi(m as i32 - 1);
     for i in 0..nn {

@@ -22,12 +22,12 @@ use rayon::prelude::*;
 
 use crate::classify::{classify_with_flat, FrontGeometry};
 use crate::directions::{marching_direction, min_dot, warm_start_keeps};
-use crate::distances::compute_steps;
+use crate::distances::{compute_steps_with, StepScratch};
 use crate::front::{Front, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
-use crate::smooth::smooth_directions;
+use crate::smooth::{smooth_directions_with, SmoothScratch};
 use crate::transition::{check_face_with_bottom, element, element_kind, Element};
 
 /// A growing node with at most this many growing neighbours is a tower and stops.
@@ -100,6 +100,13 @@ pub(crate) fn march(
     let mut img = vec![[0.0; 3]; nn];
     let mut moving = vec![false; nn];
     let mut dirty_face = vec![false; nf];
+    // work arrays kept across the layers
+    let mut smooth_scratch = SmoothScratch::default();
+    let mut step_scratch = StepScratch::default();
+    let mut active_now: Vec<bool> = Vec::with_capacity(nn);
+    let mut outcome: Vec<NodeDirection> = Vec::with_capacity(nn);
+    let mut new_top: Vec<VertexId> = Vec::with_capacity(nn);
+    let mut stops: Vec<(usize, StopReason)> = Vec::new();
     for m in 1..=p.num_layers {
         let t0 = Instant::now();
         // caller's per-node limits (indexed by surface vertex): a node at its limit stops
@@ -115,7 +122,8 @@ pub(crate) fn march(
         // Non-manifold front repair, "towers" (algorithms.md §5.7): a column still growing
         // with at most `TOWER_NEIGHBOURS` growing neighbours would leave a spike of one or two
         // faces standing out of the front.
-        let active_now: Vec<bool> = (0..nn).map(|i| front.is_active(i)).collect();
+        active_now.clear();
+        active_now.extend((0..nn).map(|i| front.is_active(i)));
         for i in 0..nn {
             if active_now[i]
                 && front.node_nbrs.row(i).iter().filter(|j| active_now[j.idx()]).count() <= TOWER_NEIGHBOURS
@@ -129,7 +137,7 @@ pub(crate) fn march(
         FrontGeometry::compute_for_layer(front, &mut geo, t.flat_angle_deg);
         // Class and direction per node: a pure function of the front and its geometry, in
         // parallel; applied in node order (same bits for any thread count).
-        let outcome: Vec<NodeDirection> = {
+        {
             let (fr, geo) = (&*front, &geo);
             // `is_visible(prev, normals, margin)` is `min_dot(prev, normals) >= sin_margin`
             let sin_margin = t.visibility_margin_deg.to_radians().sin();
@@ -170,9 +178,9 @@ pub(crate) fn march(
                         }
                     },
                 )
-                .collect()
-        };
-        for (i, o) in outcome.into_iter().enumerate() {
+                .collect_into_vec(&mut outcome);
+        }
+        for (i, o) in outcome.drain(..).enumerate() {
             match o {
                 NodeDirection::Inactive => {}
                 NodeDirection::Degenerate => front.stop(i, StopReason::DegenerateFace),
@@ -186,7 +194,7 @@ pub(crate) fn march(
                 }
             }
         }
-        smooth_directions(front, &geo, t);
+        smooth_directions_with(front, &geo, t, &mut smooth_scratch);
         let mut t1 = Instant::now();
         timings.directions += (t1 - t0).as_secs_f64();
         if m == 1 && p.gap_fraction > 0.0 {
@@ -197,7 +205,7 @@ pub(crate) fn march(
             timings.gaps += (tg - t1).as_secs_f64();
             t1 = tg;
         }
-        compute_steps(front, &geo, m, p);
+        compute_steps_with(front, &geo, m, p, &mut step_scratch);
         let t2 = Instant::now();
         timings.distances += (t2 - t1).as_secs_f64();
         for i in 0..nn {
@@ -215,7 +223,7 @@ pub(crate) fn march(
         let mut passes = 0;
         loop {
             let te = Instant::now();
-            let mut stops: Vec<(usize, StopReason)> = Vec::new();
+            stops.clear();
             for f in 0..nf {
                 if !dirty_face[f] {
                     continue;
@@ -290,7 +298,8 @@ pub(crate) fn march(
             }
         }
         // Commit.
-        let mut new_top: Vec<VertexId> = front.node_top.clone();
+        new_top.clear();
+        new_top.extend_from_slice(&front.node_top);
         for i in 0..nn {
             if moving[i] {
                 new_top[i] = VertexId::from_idx(mesh.points.len());

@@ -27,23 +27,69 @@ pub const CONCAVE_RINGS: usize = 10;
 /// A node with an incident fluid angle below this (degrees) is strongly concave.
 pub const STRONG_CONCAVE_DEG: f64 = 150.0;
 
+/// Per-node work arrays of [`smooth_directions_with`], kept across layers so that the layer
+/// loop allocates (and the allocator maps and faults in) them once, not once per layer.
+#[derive(Clone, Debug, Default)]
+pub struct SmoothScratch {
+    floor: Vec<f64>,
+    cos_slack: Vec<f64>,
+    init: Vec<[f64; 3]>,
+    near_concave: Vec<bool>,
+    ring: Vec<usize>,
+    next_ring: Vec<usize>,
+    weight: Vec<f64>,
+    smoothable: Vec<bool>,
+    terms: Vec<(u32, f64)>,
+    term_start: Vec<u32>,
+    d_nb: Vec<f64>,
+    changed_list: Vec<u32>,
+    in_work: Vec<bool>,
+    work: Vec<u32>,
+    res: Vec<([f64; 3], bool, f64)>,
+}
+
 /// Smooths `front.node_dir` of the active nodes in place.
 pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning) {
+    smooth_directions_with(front, geo, t, &mut SmoothScratch::default());
+}
+
+/// [`smooth_directions`] with caller-owned work arrays (same result for any `scratch`).
+pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning, scratch: &mut SmoothScratch) {
     let nn = front.num_nodes();
     let w = t.direction_smoothing_weight;
     if t.direction_smoothing_iters == 0 || w == 0.0 {
         return;
     }
+    let SmoothScratch {
+        floor,
+        cos_slack,
+        init,
+        near_concave,
+        ring,
+        next_ring,
+        weight,
+        smoothable,
+        terms,
+        term_start,
+        d_nb,
+        changed_list,
+        in_work,
+        work,
+        res,
+    } = scratch;
     let sin_margin = t.visibility_margin_deg.to_radians().sin();
     // Smoothing may tilt a direction up to `smoothing_max_angle_deg` from its manifold normals
     // (or keep the initial tilt when that is larger): pure Laplacian smoothing has no anchor
     // and would otherwise drift directions to the edge of visibility where few anchors exist.
     let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
-    let mut floor = vec![sin_margin; nn];
+    floor.clear();
+    floor.resize(nn, sin_margin);
     // cos of the angular slack of the initial direction: any direction that close to it is
     // visible with the floor, which spares the per-face test in most updates.
-    let mut cos_slack = vec![2.0; nn];
-    let init = front.node_dir.clone();
+    cos_slack.clear();
+    cos_slack.resize(nn, 2.0);
+    init.clear();
+    init.extend_from_slice(&front.node_dir);
     for i in 0..nn {
         if front.is_active(i) {
             let d0 = front.node_dir[i];
@@ -63,16 +109,17 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
     // concave diagonals of triangulated convex surfaces) extra iterations only cost time.
     // Breadth-first from the strongly concave nodes, CONCAVE_RINGS rings through any node:
     // the cost follows the size of the region, not CONCAVE_RINGS sweeps over all nodes.
-    let mut near_concave: Vec<bool> =
-        (0..nn).map(|i| front.is_active(i) && geo.phi_min[i] < STRONG_CONCAVE_DEG).collect();
-    let mut ring: Vec<usize> = (0..nn).filter(|&i| near_concave[i]).collect();
-    let mut next_ring = Vec::new();
+    near_concave.clear();
+    near_concave.extend((0..nn).map(|i| front.is_active(i) && geo.phi_min[i] < STRONG_CONCAVE_DEG));
+    ring.clear();
+    ring.extend((0..nn).filter(|&i| near_concave[i]));
+    next_ring.clear();
     for _ in 0..CONCAVE_RINGS {
         if ring.is_empty() {
             break;
         }
         next_ring.clear();
-        for &i in &ring {
+        for &i in ring.iter() {
             for j in front.node_nbrs.row(i) {
                 if !near_concave[j.idx()] {
                     near_concave[j.idx()] = true;
@@ -80,17 +127,18 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
                 }
             }
         }
-        std::mem::swap(&mut ring, &mut next_ring);
+        std::mem::swap(ring, next_ring);
     }
     // Per-layer weights aligned with node_nbrs (0 for stopped neighbours), normalised per row;
     // then per node its terms (neighbour, weight) with a non-zero weight, in neighbour order:
     // `terms[term_start[i]..term_start[i + 1]]`.
-    let mut weight = vec![0.0; front.node_nbrs.data.len()];
-    let mut smoothable = vec![false; nn];
-    let mut terms: Vec<(u32, f64)> = Vec::with_capacity(front.node_nbrs.data.len());
-    let mut term_start: Vec<u32> = Vec::with_capacity(nn + 1);
+    weight.clear();
+    weight.resize(front.node_nbrs.data.len(), 0.0);
+    smoothable.clear();
+    smoothable.resize(nn, false);
+    terms.clear();
+    term_start.clear();
     // the distances to the neighbours, computed once per node
-    let mut d_nb: Vec<f64> = Vec::with_capacity(16);
     for i in 0..nn {
         term_start.push(terms.len() as u32);
         if !front.is_active(i) {
@@ -145,11 +193,12 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
     // iteration updates only the work list (the changed nodes and their neighbours), so its
     // cost follows the part of the front still moving, not the whole front.
     // The sweep starts at the non-flat nodes; flat ones join when a neighbour changes.
-    let mut changed_list: Vec<u32> =
-        (0..nn as u32).filter(|&i| smoothable[i as usize] && front.node_class[i as usize] != NodeClass::Flat).collect();
-    let mut in_work = vec![false; nn];
-    let mut work: Vec<u32> = Vec::new();
-    let mut res: Vec<([f64; 3], bool, f64)> = Vec::new();
+    changed_list.clear();
+    changed_list
+        .extend((0..nn as u32).filter(|&i| smoothable[i as usize] && front.node_class[i as usize] != NodeClass::Flat));
+    in_work.clear();
+    in_work.resize(nn, false);
+    work.clear();
     let min_chunk = 1024;
     // One Jacobi update of node i from the iterate `dirs`:
     // (new direction, changed by more than the tolerance, 1 − cos(change)).
@@ -181,7 +230,7 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
         }
         // the nodes `update` does not skip: smoothable, and changed or next to a changed node
         work.clear();
-        for &c in &changed_list {
+        for &c in changed_list.iter() {
             let c = c as usize;
             for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
                 if smoothable[j] && !in_work[j] {
@@ -196,7 +245,7 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
             in_work.iter_mut().for_each(|m| *m = false);
         } else {
-            for &j in &work {
+            for &j in work.iter() {
                 in_work[j as usize] = false;
             }
             work.sort_unstable();
@@ -205,11 +254,11 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
             let (dirs, fr) = (&front.node_dir, &*front);
             // Jacobi: each node reads only the previous iterate, so the parallel sweep is
             // deterministic (no reduction order enters the result).
-            work.par_iter().with_min_len(min_chunk).map(|&i| update(i as usize, dirs, fr)).collect_into_vec(&mut res);
+            work.par_iter().with_min_len(min_chunk).map(|&i| update(i as usize, dirs, fr)).collect_into_vec(res);
         }
         changed_list.clear();
         let mut done = true;
-        for (&i, &(d, cn, ch)) in work.iter().zip(&res) {
+        for (&i, &(d, cn, ch)) in work.iter().zip(res.iter()) {
             let i = i as usize;
             front.node_dir[i] = d;
             if cn {
