@@ -11,6 +11,7 @@ use crate::classify::FrontGeometry;
 use crate::directions::q_angle_deg;
 use crate::front::{Front, NodeClass, StopReason};
 use crate::params::ResolvedParams;
+use crate::smooth::DENSE_WORK_DIVISOR;
 
 /// The corner factor α for a node class and the node's `Q(d)` in degrees, clamped.
 pub fn corner_factor(class: NodeClass, q_deg: f64, alpha_min: f64, alpha_max: f64) -> f64 {
@@ -99,7 +100,12 @@ pub fn compute_steps_with(
                 }
             }
         }
-        next_work.sort_unstable();
+        if next_work.len() > nn / DENSE_WORK_DIVISOR {
+            next_work.clear();
+            next_work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
+        } else {
+            next_work.sort_unstable();
+        }
         for &i in next_work.iter() {
             let i = i as usize;
             in_work[i] = false;

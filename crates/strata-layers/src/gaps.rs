@@ -49,6 +49,60 @@ pub const GAP_CLEARANCE_LAYERS: f64 = 1.0;
 /// and the merge keeps the smallest squared distance, ties to the smaller global id.
 struct NormalBuckets {
     trees: Vec<(TriBvh, Vec<u32>, [f64; 3], f64)>,
+    /// Per tree, the cone tests of [`NormalBuckets::any_facing`] and
+    /// [`NormalBuckets::closest_opposing`].
+    tests: Vec<(ConeTest, ConeTest)>,
+}
+
+/// Margin (on a cosine) of [`ConeTest`]'s shortcut: far above the rounding of `acos`, `cos`
+/// and the sums (a few 1e-16, at most 1e-13 with the bound on `t` below).
+const CONE_COS_MARGIN: f64 = 1e-7;
+/// [`ConeTest`] decides by the cosine only when `limit − rho` is at least this far from 0 and
+/// π (where `acos(cos t)` is within `2e-16 / sin t` of `t`).
+const CONE_MIN_ANGLE: f64 = 0.01;
+
+/// `x.clamp(−1, 1).acos() + rho < limit`, with the same answer for every `x`, decided by
+/// comparing `x` with `cos(limit − rho)` when it is more than [`CONE_COS_MARGIN`] away (since
+/// `|acos'| ≥ 1`, `acos x` is then more than the margin away from `limit − rho`, far beyond
+/// every rounding error), and by the `acos` only in between.
+#[derive(Clone, Copy, Debug)]
+struct ConeTest {
+    rho: f64,
+    limit: f64,
+    /// `cos(limit − rho)`, or NaN when the shortcut is not used.
+    thr: f64,
+}
+
+impl ConeTest {
+    fn new(rho: f64, limit: f64) -> Self {
+        let t = limit - rho;
+        let thr =
+            if (CONE_MIN_ANGLE..=std::f64::consts::PI - CONE_MIN_ANGLE).contains(&t) { t.cos() } else { f64::NAN };
+        Self { rho, limit, thr }
+    }
+
+    /// `x.clamp(−1, 1).acos() + rho < limit`.
+    #[inline]
+    fn holds(&self, x: f64) -> bool {
+        let xc = x.clamp(-1.0, 1.0);
+        if xc > self.thr + CONE_COS_MARGIN {
+            return true;
+        }
+        if xc < self.thr - CONE_COS_MARGIN {
+            return false;
+        }
+        xc.acos() + self.rho < self.limit
+    }
+}
+
+/// The angle `any_facing` compares with: a margin on the right angle, generous against the
+/// rounding of the two `acos`.
+const FACING_LIMIT: f64 = std::f64::consts::FRAC_PI_2 - 1e-6;
+
+/// The angle `closest_opposing` compares with: a cone whose every normal `n` has
+/// `angle(n, d) < acos(−OPPOSING_COS) − margin` holds no opposing face.
+fn opposing_limit() -> f64 {
+    (-OPPOSING_COS).acos() - 1e-9
 }
 
 impl NormalBuckets {
@@ -78,7 +132,9 @@ impl NormalBuckets {
                 trees.push((tree, ids, c, rho));
             }
         }
-        Self { trees }
+        let opposing = opposing_limit();
+        let tests = trees.iter().map(|t| (ConeTest::new(t.3, FACING_LIMIT), ConeTest::new(t.3, opposing))).collect();
+        Self { trees, tests }
     }
 
     /// True when a face outside `ring` that faces one of the rays (`d·n < 0` for some `d` in
@@ -86,10 +142,9 @@ impl NormalBuckets {
     /// means no ray can hit anything: a hit face contains a point of a segment, so its box
     /// meets `q`. Cones whose every normal has `d·n > 0` for every `d` are skipped.
     fn any_facing(&self, q: &Aabb, ring: &[u32], dirs: &[[f64; 3]], normals: &[[f64; 3]]) -> bool {
-        // margin on the right angle: generous against the rounding of the two acos
-        let limit = std::f64::consts::FRAC_PI_2 - 1e-6;
-        for (tree, ids, c, rho) in &self.trees {
-            if dirs.iter().all(|d| dot(*d, *c).clamp(-1.0, 1.0).acos() + rho < limit) {
+        // `acos(d·c) + rho < FACING_LIMIT` for every d: no face of the cone faces a ray
+        for ((tree, ids, c, _), (test, _)) in self.trees.iter().zip(&self.tests) {
+            if dirs.iter().all(|d| test.holds(dot(*d, *c))) {
                 continue;
             }
             let mut found = false;
@@ -115,11 +170,11 @@ impl NormalBuckets {
         normals: &[[f64; 3]],
     ) -> Option<strata_spatial::Closest> {
         // a cone whose every normal n has angle(n, d) < acos(−OPPOSING_COS) − margin holds no
-        // opposing face (d·n > −OPPOSING_COS with room for rounding)
-        let limit = (-OPPOSING_COS).acos() - 1e-9;
+        // opposing face (d·n > −OPPOSING_COS with room for rounding): `acos(d·c) + rho <
+        // opposing_limit()`
         let mut best: Option<(f64, u32, [f64; 3])> = None;
-        for (tree, ids, c, rho) in &self.trees {
-            if dot(*d, *c).clamp(-1.0, 1.0).acos() + rho < limit {
+        for ((tree, ids, c, _), (_, test)) in self.trees.iter().zip(&self.tests) {
+            if test.holds(dot(*d, *c)) {
                 continue;
             }
             let opposing = |t: u32| {
@@ -260,6 +315,38 @@ pub fn apply_gap_rule(front: &mut Front, geo: &FrontGeometry, tree: &TriBvh, p: 
 mod tests {
     use super::*;
     use strata_mesh::shapes::{box_surface, icosphere};
+
+    /// The cosine shortcut of [`ConeTest`] gives the answer of the `acos` expression, on
+    /// random cosines, cosines right at the threshold and its neighbours, and several cones.
+    #[test]
+    fn cone_test_is_the_acos_test() {
+        let mut x: u64 = 0x853c_49e6_748f_ea9b;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut shortcut = 0;
+        for limit in [FACING_LIMIT, opposing_limit()] {
+            for k in 0..400 {
+                let rho = [0.0, 1e-9, 0.3, 0.7, 1.2, limit - 0.005, limit + 0.1][k % 7] + 0.01 * rnd();
+                let test = ConeTest::new(rho, limit);
+                for j in 0..500 {
+                    let xv = match j % 4 {
+                        0 => 2.2 * rnd() - 1.1,
+                        1 => test.thr + (rnd() - 0.5) * 4.0 * CONE_COS_MARGIN,
+                        2 => f64::from_bits((limit - rho).cos().to_bits().wrapping_add((j % 9) as u64).wrapping_sub(4)),
+                        _ => (limit - rho).cos() + (rnd() - 0.5) * 1e-3,
+                    };
+                    let want = xv.clamp(-1.0, 1.0).acos() + rho < limit;
+                    assert_eq!(test.holds(xv), want, "x {xv} rho {rho} limit {limit}");
+                    shortcut += ((xv.clamp(-1.0, 1.0) - test.thr).abs() > CONE_COS_MARGIN) as usize;
+                }
+            }
+        }
+        assert!(shortcut > 100_000, "{shortcut}");
+    }
 
     /// The cone-split search finds exactly the face (and distance) of one search over the
     /// whole tree, for many points, directions and radii.

@@ -24,6 +24,9 @@ pub const SMOOTH_TOL: f64 = 1.5e-6;
 pub const GLOBAL_ITERS: u32 = 10;
 /// Rings around strongly concave nodes that keep smoothing after [`GLOBAL_ITERS`].
 pub const CONCAVE_RINGS: usize = 10;
+/// A work list longer than `1 / DENSE_WORK_DIVISOR` of the nodes is put in node order by a
+/// scan of its marks (linear in the node count), a shorter one by sorting it (`k log k`).
+pub const DENSE_WORK_DIVISOR: usize = 64;
 /// A node with an incident fluid angle below this (degrees) is strongly concave.
 pub const STRONG_CONCAVE_DEG: f64 = 150.0;
 
@@ -240,7 +243,7 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
             }
         }
         // in node order: a scan of the marks when the list is dense, a sort when it is sparse
-        if work.len() > nn / 8 {
+        if work.len() > nn / DENSE_WORK_DIVISOR {
             work.clear();
             work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
             in_work.iter_mut().for_each(|m| *m = false);
