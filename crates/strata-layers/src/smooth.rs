@@ -11,7 +11,7 @@
 //! iteration costs one weighted sum and one visibility test per node.
 
 use rayon::prelude::*;
-use strata_mesh::geom::{add, dist, dot, normalize, scale};
+use strata_mesh::geom::{add, dist, dot, normalize, scale, sub};
 
 use crate::classify::FrontGeometry;
 use crate::front::{Front, NodeClass};
@@ -27,6 +27,9 @@ pub const CONCAVE_RINGS: usize = 10;
 /// A work list longer than `1 / DENSE_WORK_DIVISOR` of the nodes is put in node order by a
 /// scan of its marks (linear in the node count), a shorter one by sorting it (`k log k`).
 pub const DENSE_WORK_DIVISOR: usize = 64;
+/// With more than `1 / DENSE_CHANGED_DIVISOR` of the nodes changed, the next work list is
+/// found by one pass over the nodes instead of from the neighbourhoods of the changed ones.
+pub const DENSE_CHANGED_DIVISOR: usize = 8;
 /// A node with an incident fluid angle below this (degrees) is strongly concave.
 pub const STRONG_CONCAVE_DEG: f64 = 150.0;
 
@@ -40,7 +43,7 @@ pub struct SmoothScratch {
     near_concave: Vec<bool>,
     ring: Vec<usize>,
     next_ring: Vec<usize>,
-    weight: Vec<f64>,
+    row_w: Vec<(u32, f64)>,
     smoothable: Vec<bool>,
     terms: Vec<(u32, f64)>,
     term_start: Vec<u32>,
@@ -70,7 +73,7 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
         near_concave,
         ring,
         next_ring,
-        weight,
+        row_w,
         smoothable,
         terms,
         term_start,
@@ -132,62 +135,66 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
         }
         std::mem::swap(ring, next_ring);
     }
-    // Per-layer weights aligned with node_nbrs (0 for stopped neighbours), normalised per row;
-    // then per node its terms (neighbour, weight) with a non-zero weight, in neighbour order:
+    // Per-layer weights (0 for stopped neighbours), normalised per row: per node its terms
+    // (neighbour, weight) with a non-zero weight, in neighbour order:
     // `terms[term_start[i]..term_start[i + 1]]`.
-    weight.clear();
-    weight.resize(front.node_nbrs.data.len(), 0.0);
     smoothable.clear();
     smoothable.resize(nn, false);
     terms.clear();
     term_start.clear();
-    // the distances to the neighbours, computed once per node
     for i in 0..nn {
         term_start.push(terms.len() as u32);
         if !front.is_active(i) {
             continue;
         }
-        let (lo, hi) = (front.node_nbrs.offsets[i] as usize, front.node_nbrs.offsets[i + 1] as usize);
-        let nbrs = &front.node_nbrs.data[lo..hi];
+        let nbrs = front.node_nbrs.row(i);
         let pi = front.node_pos[i];
-        d_nb.clear();
-        d_nb.extend(nbrs.iter().map(|j| dist(pi, front.node_pos[j.idx()])));
-        let mean_d = d_nb.iter().sum::<f64>() / nbrs.len().max(1) as f64;
-        if mean_d.is_nan() || mean_d <= 0.0 {
-            continue;
-        }
         let e = match front.node_class[i] {
             NodeClass::Convex => t.direction_smoothing_exponent,
             NodeClass::Concave => -t.direction_smoothing_exponent,
             _ => 0.0,
         };
+        // the distances to the neighbours, computed once per node; with e = 0 only whether
+        // their mean is NaN or 0 matters, which the squared distances tell alike (sqrt keeps
+        // NaN, 0 and +inf, and a sum of non-negative terms is 0 only when each is)
+        d_nb.clear();
+        let mean_d = if e == 0.0 {
+            nbrs.iter().map(|j| dot(sub(pi, front.node_pos[j.idx()]), sub(pi, front.node_pos[j.idx()]))).sum::<f64>()
+        } else {
+            d_nb.extend(nbrs.iter().map(|j| dist(pi, front.node_pos[j.idx()])));
+            d_nb.iter().sum::<f64>() / nbrs.len().max(1) as f64
+        };
+        if mean_d.is_nan() || mean_d <= 0.0 {
+            continue;
+        }
+        row_w.clear();
         let mut wsum = 0.0;
         for (k, j) in nbrs.iter().enumerate() {
             if !front.is_active(j.idx()) {
                 continue;
             }
-            let kk = d_nb[k] / mean_d;
-            let kk = kk.max(1e-6);
             // powf(±2) as products (the default exponent; bit-identical to powf for ±2 is not
             // required, the weights are normalised right after)
             let wij = if e == 0.0 {
                 1.0
-            } else if e == 2.0 {
-                kk * kk
-            } else if e == -2.0 {
-                1.0 / (kk * kk)
             } else {
-                kk.powf(e)
+                let kk = d_nb[k] / mean_d;
+                let kk = kk.max(1e-6);
+                if e == 2.0 {
+                    kk * kk
+                } else if e == -2.0 {
+                    1.0 / (kk * kk)
+                } else {
+                    kk.powf(e)
+                }
             };
-            weight[lo + k] = wij;
+            row_w.push((j.0, wij));
             wsum += wij;
         }
         if wsum > 0.0 {
-            for x in &mut weight[lo..hi] {
-                *x *= w / wsum;
-            }
+            let s = w / wsum;
             smoothable[i] = true;
-            terms.extend(nbrs.iter().zip(&weight[lo..hi]).filter(|(_, &x)| x != 0.0).map(|(j, &x)| (j.0, x)));
+            terms.extend(row_w.iter().map(|&(j, x)| (j, x * s)).filter(|&(_, x)| x != 0.0));
         }
     }
     term_start.push(terms.len() as u32);
@@ -233,25 +240,42 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
         }
         // the nodes `update` does not skip: smoothable, and changed or next to a changed node
         work.clear();
-        for &c in changed_list.iter() {
-            let c = c as usize;
-            for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
-                if smoothable[j] && !in_work[j] {
-                    in_work[j] = true;
-                    work.push(j as u32);
+        if changed_list.len() > nn / DENSE_CHANGED_DIVISOR {
+            // many changed nodes: one pass over the nodes, in node order, each looking for a
+            // changed node among itself and its neighbours (`node_nbrs` is symmetric, so this
+            // is the same set as the neighbourhoods of the changed nodes)
+            for &c in changed_list.iter() {
+                in_work[c as usize] = true;
+            }
+            let is_changed = &*in_work;
+            work.extend((0..nn as u32).filter(|&i| {
+                let i = i as usize;
+                smoothable[i] && (is_changed[i] || front.node_nbrs.row(i).iter().any(|j| is_changed[j.idx()]))
+            }));
+            for &c in changed_list.iter() {
+                in_work[c as usize] = false;
+            }
+        } else {
+            for &c in changed_list.iter() {
+                let c = c as usize;
+                for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
+                    if smoothable[j] && !in_work[j] {
+                        in_work[j] = true;
+                        work.push(j as u32);
+                    }
                 }
             }
-        }
-        // in node order: a scan of the marks when the list is dense, a sort when it is sparse
-        if work.len() > nn / DENSE_WORK_DIVISOR {
-            work.clear();
-            work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
-            in_work.iter_mut().for_each(|m| *m = false);
-        } else {
-            for &j in work.iter() {
-                in_work[j as usize] = false;
+            // in node order: a scan of the marks when the list is dense, a sort when it is sparse
+            if work.len() > nn / DENSE_WORK_DIVISOR {
+                work.clear();
+                work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
+                in_work.iter_mut().for_each(|m| *m = false);
+            } else {
+                for &j in work.iter() {
+                    in_work[j as usize] = false;
+                }
+                work.sort_unstable();
             }
-            work.sort_unstable();
         }
         {
             let (dirs, fr) = (&front.node_dir, &*front);
