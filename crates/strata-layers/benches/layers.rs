@@ -115,6 +115,7 @@ fn main() {
                 out.mesh.num_cells() as f64 / dt,
                 tm.directions, tm.distances, tm.gaps, tm.elements, tm.intersections, dt
             );
+            println!("not in a stage: setup {:.2}s commit {:.2}s finish {:.2}s", tm.setup, tm.commit, tm.finish);
         }
         Err(e) => println!("error: {e}"),
     }

@@ -225,8 +225,10 @@ pub fn generate_layers_with_limits(
     let mut checker = intersect::IntersectionChecker::new(surface, walls, &front, rp.tuning.proximity_factor);
     let mut column_pairs: Vec<(usize, strata_mesh::VertexId)> =
         front.node_base.iter().enumerate().map(|(n, v)| (n, *v)).collect();
+    timings.setup = start.elapsed().as_secs_f64();
     let gap_limited_nodes =
         march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, &mut column_pairs, limits);
+    let t_finish = Instant::now();
     let columns = strata_mesh::Csr::from_pairs(front.num_nodes(), column_pairs.into_iter());
     let cap = cap::build_cap(surface, walls, &front, &mesh.points);
     let node_stop: Vec<StopReason> = front
@@ -242,6 +244,7 @@ pub fn generate_layers_with_limits(
     for r in &node_stop {
         counts[r.index()] += 1;
     }
+    timings.finish = t_finish.elapsed().as_secs_f64();
     timings.total = start.elapsed().as_secs_f64();
     let stats = LayerStats {
         wall_nodes: nn,

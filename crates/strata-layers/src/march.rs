@@ -54,6 +54,12 @@ pub struct LayerTimings {
     pub elements: f64,
     /// Global intersection checks.
     pub intersections: f64,
+    /// Before the layer loop: parameters, front, output mesh and intersection checker.
+    pub setup: f64,
+    /// Per layer: the commit of points and cells and the checker's update to the new front.
+    pub commit: f64,
+    /// After the layer loop: columns, cap surface, statistics.
+    pub finish: f64,
     /// Total of [`crate::generate_layers`].
     pub total: f64,
 }
@@ -298,6 +304,7 @@ pub(crate) fn march(
             }
         }
         // Commit.
+        let tc = Instant::now();
         new_top.clear();
         new_top.extend_from_slice(&front.node_top);
         for i in 0..nn {
@@ -327,6 +334,7 @@ pub(crate) fn march(
             }
         }
         checker.commit_layer(front);
+        timings.commit += tc.elapsed().as_secs_f64();
     }
     for i in 0..nn {
         if front.node_state[i] == NodeState::Active {
