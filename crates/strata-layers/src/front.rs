@@ -214,15 +214,26 @@ impl Front {
             return Err(LayerError::NoWall);
         }
         let nn = node_base.len();
-        // Edge table over all surface triangles: (min, max, tri, local edge).
-        let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(3 * surface.tris.len());
-        for (f, t) in surface.tris.iter().enumerate() {
-            for e in 0..3 {
-                let (a, b) = (t[e].0, t[(e + 1) % 3].0);
-                edges.push((a.min(b), a.max(b), f as u32, e as u8));
-            }
+        // Edge table over all surface triangles: (min, max, tri, local edge), sorted. A
+        // counting sort on the smaller vertex, then a sort of each (short) row by the rest:
+        // the order of one sort of the whole table (the entries are distinct).
+        let by_min = Csr::from_pairs(
+            np,
+            surface.tris.iter().enumerate().flat_map(|(f, t)| {
+                (0..3).map(move |e| {
+                    let (a, b) = (t[e].0, t[(e + 1) % 3].0);
+                    (a.min(b) as usize, (a.max(b), f as u32, e as u8))
+                })
+            }),
+        );
+        let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(by_min.data.len());
+        let mut row: Vec<(u32, u32, u8)> = Vec::with_capacity(16);
+        for a in 0..np {
+            row.clear();
+            row.extend_from_slice(by_min.row(a));
+            row.sort_unstable();
+            edges.extend(row.iter().map(|&(b, f, e)| (a as u32, b, f, e)));
         }
-        edges.sort_unstable();
         // Map surface triangle -> front face index.
         let mut tri_face = vec![u32::MAX; surface.tris.len()];
         for (i, s) in face_src.iter().enumerate() {
@@ -306,5 +317,30 @@ impl Front {
             node_nbrs,
             vertex_node,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strata_mesh::shapes::{box_surface, icosphere};
+
+    /// The front's adjacency is the one of a plain sort of the edge table: every interior edge
+    /// pairs two faces that share it, traversed in opposite senses, both ways.
+    #[test]
+    fn face_adjacency_is_symmetric_and_shares_the_edge() {
+        for s in [box_surface([0.0; 3], [1.0; 3], 5), icosphere(2)] {
+            let f = Front::build(&s, &[true], 1e-3).unwrap();
+            for (g, t) in f.faces.iter().enumerate() {
+                for e in 0..3 {
+                    let adj = f.face_adj[g][e];
+                    assert_ne!(adj, u32::MAX, "closed surface: face {g} edge {e}");
+                    let (h, eh) = ((adj / 3) as usize, (adj % 3) as usize);
+                    assert_eq!(f.face_adj[h][eh], 3 * g as u32 + e as u32);
+                    let u = f.faces[h];
+                    assert_eq!((t[e], t[(e + 1) % 3]), (u[(eh + 1) % 3], u[eh]));
+                }
+            }
+        }
     }
 }
