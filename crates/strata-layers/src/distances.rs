@@ -15,10 +15,11 @@ use crate::smooth::DENSE_WORK_DIVISOR;
 
 /// The corner factor α for a node class and the node's `Q(d)` in degrees, clamped.
 pub fn corner_factor(class: NodeClass, q_deg: f64, alpha_min: f64, alpha_max: f64) -> f64 {
-    let s = q_deg.to_radians().sin().clamp(0.0, 1.0);
+    // the sine only where it is used
+    let s = || q_deg.to_radians().sin().clamp(0.0, 1.0);
     let a = match class {
-        NodeClass::Concave => 1.0 + s,
-        NodeClass::Convex => 1.0 - s,
+        NodeClass::Concave => 1.0 + s(),
+        NodeClass::Convex => 1.0 - s(),
         NodeClass::Flat | NodeClass::Saddle => 1.0,
     };
     a.clamp(alpha_min, alpha_max)

@@ -221,7 +221,7 @@ pub fn apply_gap_rule(front: &mut Front, geo: &FrontGeometry, tree: &TriBvh, p: 
     let buckets = NormalBuckets::new(tree.points(), tree.tris(), &normals);
     // Per node the gap distance d_G (a pure function of the committed front), in parallel;
     // the results are applied in node order, so any thread count gives the same bits.
-    let gap_of = |i: usize| -> f64 {
+    let gap_of = |dirs: &mut Vec<[f64; 3]>, i: usize| -> f64 {
         if !front.is_active(i) {
             return f64::INFINITY;
         }
@@ -234,18 +234,21 @@ pub fn apply_gap_rule(front: &mut Front, geo: &FrontGeometry, tree: &TriBvh, p: 
         let mut d_g = f64::INFINITY;
         // Cheap exact prefilter: no face that faces a ray comes near any of the segments (the
         // usual case away from gaps) ⇒ no ray hits, skip them.
-        let dirs: Vec<[f64; 3]> = std::iter::once(i)
-            .chain(front.node_nbrs.row(i).iter().map(|j| j.idx()))
-            .filter(|&j| front.is_active(j))
-            .map(|j| front.node_dir[j])
-            .collect();
+        dirs.clear();
+        dirs.extend(
+            std::iter::once(i)
+                .chain(front.node_nbrs.row(i).iter().map(|j| j.idx()))
+                .filter(|&j| front.is_active(j))
+                .map(|j| front.node_dir[j]),
+        );
+        let dirs = &*dirs;
         let mut q = Aabb::from_points(&[x]);
-        for d in &dirs {
+        for d in dirs.iter() {
             // the segment end exactly as `TriBvh::ray_first_hit` computes it
             q.grow(&[x[0] + len * d[0], x[1] + len * d[1], x[2] + len * d[2]]);
         }
         let q = q.inflated(1e-9 * len);
-        let rays_may_hit = buckets.any_facing(&q, ring, &dirs, &normals);
+        let rays_may_hit = buckets.any_facing(&q, ring, dirs, &normals);
         for &d in dirs.iter().filter(|_| rays_may_hit) {
             let ignore = |t: u32| ring.contains(&t) || dot(d, normals[t as usize]) >= 0.0;
             if let Some(hit) = tree.ray_first_hit(&x, &d, len, ignore) {
@@ -273,7 +276,8 @@ pub fn apply_gap_rule(front: &mut Front, geo: &FrontGeometry, tree: &TriBvh, p: 
         }
         d_g
     };
-    let gaps: Vec<f64> = (0..nn).into_par_iter().with_min_len(256).map(gap_of).collect();
+    let gaps: Vec<f64> =
+        (0..nn).into_par_iter().with_min_len(256).map_init(|| Vec::with_capacity(16), gap_of).collect();
     let mut lowered = 0;
     for i in 0..nn {
         if !front.is_active(i) {

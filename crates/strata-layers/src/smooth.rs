@@ -51,7 +51,7 @@ pub struct SmoothScratch {
     changed_list: Vec<u32>,
     in_work: Vec<bool>,
     work: Vec<u32>,
-    res: Vec<([f64; 3], bool, f64)>,
+    res: Vec<([f64; 3], f64)>,
 }
 
 /// Smooths `front.node_dir` of the active nodes in place.
@@ -211,22 +211,23 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
     work.clear();
     let min_chunk = 1024;
     // One Jacobi update of node i from the iterate `dirs`:
-    // (new direction, changed by more than the tolerance, 1 − cos(change)).
+    // (new direction, 1 − cos(change)), the change 0 when the old direction is kept; the node
+    // changed when that exceeds SMOOTH_TOL.
     // Only called on the work list (smoothable, and changed or next to a changed node).
-    let update = |i: usize, dirs: &[[f64; 3]], fr: &Front| -> ([f64; 3], bool, f64) {
+    let update = |i: usize, dirs: &[[f64; 3]], fr: &Front| -> ([f64; 3], f64) {
         let old = dirs[i];
         let mut acc = scale(old, 1.0 - w);
         for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
             acc = add(acc, scale(dirs[j as usize], wk));
         }
-        let Some(cand) = normalize(acc) else { return (old, false, 0.0) };
+        let Some(cand) = normalize(acc) else { return (old, 0.0) };
         if dot(cand, init[i]) >= cos_slack[i]
             || fr.node_faces.row(i).iter().all(|&f| dot(cand, geo.face_normal[f as usize]) >= floor[i])
         {
             let c = 1.0 - dot(cand, old);
-            (cand, c > SMOOTH_TOL, c)
+            (cand, c)
         } else {
-            (old, false, 0.0)
+            (old, 0.0)
         }
     };
     let iters = t.direction_smoothing_iters;
@@ -285,10 +286,10 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
         }
         changed_list.clear();
         let mut done = true;
-        for (&i, &(d, cn, ch)) in work.iter().zip(res.iter()) {
+        for (&i, &(d, ch)) in work.iter().zip(res.iter()) {
             let i = i as usize;
             front.node_dir[i] = d;
-            if cn {
+            if ch > SMOOTH_TOL {
                 changed_list.push(i as u32);
             }
             done &= ch <= SMOOTH_TOL;
