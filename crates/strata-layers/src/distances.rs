@@ -11,7 +11,6 @@ use crate::classify::FrontGeometry;
 use crate::directions::q_angle_deg;
 use crate::front::{Front, NodeClass, StopReason};
 use crate::params::ResolvedParams;
-use crate::smooth::DENSE_WORK_DIVISOR;
 
 /// The corner factor α for a node class and the node's `Q(d)` in degrees, clamped.
 pub fn corner_factor(class: NodeClass, q_deg: f64, alpha_min: f64, alpha_max: f64) -> f64 {
@@ -24,6 +23,10 @@ pub fn corner_factor(class: NodeClass, q_deg: f64, alpha_min: f64, alpha_max: f6
     };
     a.clamp(alpha_min, alpha_max)
 }
+
+/// A work list of the log-α smoothing longer than `1 / DENSE_STEP_WORK_DIVISOR` of the nodes
+/// is put in node order by a scan of its marks, a shorter one by sorting it.
+pub const DENSE_STEP_WORK_DIVISOR: usize = 64;
 
 /// Per-node work arrays of [`compute_steps_with`], kept across layers.
 #[derive(Clone, Debug, Default)]
@@ -101,7 +104,7 @@ pub fn compute_steps_with(
                 }
             }
         }
-        if next_work.len() > nn / DENSE_WORK_DIVISOR {
+        if next_work.len() > nn / DENSE_STEP_WORK_DIVISOR {
             next_work.clear();
             next_work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
         } else {

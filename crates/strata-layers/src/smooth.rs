@@ -26,7 +26,10 @@ pub const GLOBAL_ITERS: u32 = 10;
 pub const CONCAVE_RINGS: usize = 10;
 /// A work list longer than `1 / DENSE_WORK_DIVISOR` of the nodes is put in node order by a
 /// scan of its marks (linear in the node count), a shorter one by sorting it (`k log k`).
-pub const DENSE_WORK_DIVISOR: usize = 64;
+/// 8 here (the smoothing's long near-concave phase has many mid-sized lists, cheaper to sort);
+/// the log-α smoothing of the distances, with few and mostly dense lists, uses
+/// [`crate::distances::DENSE_STEP_WORK_DIVISOR`].
+pub const DENSE_WORK_DIVISOR: usize = 8;
 /// With more than `1 / DENSE_CHANGED_DIVISOR` of the nodes changed, the next work list is
 /// found by one pass over the nodes instead of from the neighbourhoods of the changed ones.
 pub const DENSE_CHANGED_DIVISOR: usize = 8;
