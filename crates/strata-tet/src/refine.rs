@@ -90,7 +90,7 @@ struct CavityScan<'a> {
 }
 
 impl CavityScan<'_> {
-    #[inline(never)]
+    #[inline]
     fn visit(&mut self, tds: &Tetrahedralization, t: u32) -> bool {
         let p = &self.p;
         for &x in &tds.tet_v[t as usize] {
@@ -211,7 +211,6 @@ impl PointGrid {
 
     /// True when a point of size in `[hlo, hhi]` lies strictly closer than `r` to `p` (also
     /// true for some other points closer than `r`).
-    #[inline(never)]
     fn any_within(&self, p: &[f64; 3], r: f64, hlo: f64, hhi: f64) -> bool {
         if r.is_nan() || r <= 0.0 || self.levels.0 > self.levels.1 {
             return false;
@@ -310,7 +309,6 @@ impl Lean {
 
     /// The conflict region of `pi` from `t0` (constrained mode), as
     /// [`Tetrahedralization::find_cavity`]: `visit` on each tet as it joins (false abandons).
-    // (the four functions not inlined here have their own profile entries: callgrind)
     #[inline(never)]
     fn search<F: FnMut(&Tetrahedralization, u32) -> bool>(
         &mut self,
