@@ -808,6 +808,33 @@ mod tests {
     /// pair: triangle–triangle on every pair with a moving front face not sharing exactly one
     /// vertex (new boxes overlapping), and the node tests of every moving node against every
     /// triangle not containing it. The checker must give exactly these flags.
+    /// A wall box `[0,1]^3` (patch 0) and, from `x0` on along x, a non-wall "farfield" box
+    /// (patch 1): the front of the checker tests and the boundary it must not cross.
+    fn wall_box_beside_farfield_box(x0: f64) -> SurfaceMesh {
+        use strata_mesh::shapes::box_surface;
+        use strata_mesh::{BoundaryKind, Patch, PatchId, VertexId};
+        let wall = box_surface([0.0; 3], [1.0; 3], 4);
+        let other = box_surface([x0, 0.0, 0.0], [2.0, 1.0, 1.0], 3);
+        let np = wall.points.len() as u32;
+        let mut s = wall;
+        s.points.extend(&other.points);
+        s.tris.extend(other.tris.iter().map(|t| t.map(|v| VertexId(v.0 + np))));
+        s.tri_patch.extend(std::iter::repeat_n(PatchId(1), other.tris.len()));
+        s.patches.push(Patch::new("farfield", BoundaryKind::Farfield));
+        s
+    }
+
+    /// Uniform numbers in [0, 1) from an xorshift generator seeded by `seed`.
+    fn xorshift(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     fn brute_force(c: &IntersectionChecker, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> Vec<u8> {
         let nn = c.num_nodes;
         let nf = c.num_front_faces;
@@ -873,16 +900,7 @@ mod tests {
     /// no vertex, stops exactly the nodes the all-pairs reference stops, for every reason.
     #[test]
     fn checker_matches_the_all_pairs_reference_on_folded_fronts() {
-        use strata_mesh::shapes::box_surface;
-        use strata_mesh::{BoundaryKind, Patch, PatchId, VertexId};
-        let wall = box_surface([0.0; 3], [1.0; 3], 4);
-        let other = box_surface([1.15, 0.0, 0.0], [2.0, 1.0, 1.0], 3);
-        let np = wall.points.len() as u32;
-        let mut s = wall.clone();
-        s.points.extend(&other.points);
-        s.tris.extend(other.tris.iter().map(|t| t.map(|v| VertexId(v.0 + np))));
-        s.tri_patch.extend(std::iter::repeat_n(PatchId(1), other.tris.len()));
-        s.patches.push(Patch::new("farfield", BoundaryKind::Farfield));
+        let s = wall_box_beside_farfield_box(1.15);
         let walls = [true, false];
         let mut seen = [0usize; 3];
         for seed in 0..40u64 {
@@ -890,13 +908,7 @@ mod tests {
             let nn = front.num_nodes();
             let mut checker = IntersectionChecker::new(&s, &walls, &front, 0.3);
             // a committed layer first, so that old and new positions differ from the input
-            let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-            let mut rnd = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut rnd = xorshift(seed);
             for i in 0..nn {
                 for k in 0..3 {
                     front.node_pos[i][k] += 0.02 * (rnd() - 0.5);
@@ -945,16 +957,7 @@ mod tests {
     /// nodes the all-pairs reference stops at every check.
     #[test]
     fn skin_list_matches_the_all_pairs_reference_over_layers() {
-        use strata_mesh::shapes::box_surface;
-        use strata_mesh::{BoundaryKind, Patch, PatchId, VertexId};
-        let wall = box_surface([0.0; 3], [1.0; 3], 4);
-        let other = box_surface([1.3, 0.0, 0.0], [2.0, 1.0, 1.0], 3);
-        let np = wall.points.len() as u32;
-        let mut s = wall.clone();
-        s.points.extend(&other.points);
-        s.tris.extend(other.tris.iter().map(|t| t.map(|v| VertexId(v.0 + np))));
-        s.tri_patch.extend(std::iter::repeat_n(PatchId(1), other.tris.len()));
-        s.patches.push(Patch::new("farfield", BoundaryKind::Farfield));
+        let s = wall_box_beside_farfield_box(1.3);
         let walls = [true, false];
         let mut seen = [0usize; 3];
         let mut rebuilds = [0usize; 2];
@@ -962,13 +965,7 @@ mod tests {
             let mut front = Front::build(&s, &walls, 1e-3).unwrap();
             let nn = front.num_nodes();
             let mut checker = IntersectionChecker::new(&s, &walls, &front, 0.3);
-            let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-            let mut rnd = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut rnd = xorshift(seed);
             // outward from the box centre, jittered
             let dir: Vec<[f64; 3]> = (0..nn)
                 .map(|i| {
