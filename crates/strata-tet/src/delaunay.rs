@@ -47,7 +47,7 @@ pub struct Inserter {
     pub(crate) edge_map: EdgeTable,
     pub(crate) rng: SplitMix,
     /// The `(in cavity, rejected)` marks of the last [`Tetrahedralization::find_cavity`].
-    marks: (u32, u32),
+    pub(crate) marks: (u32, u32),
     /// Last created tet (walk start).
     pub hint: u32,
     /// Keep `vertex_tet` current on every insertion (true). The bulk construction turns it off
@@ -295,17 +295,18 @@ impl Tetrahedralization {
     #[inline]
     pub(crate) fn in_conflict(&self, t: u32, p: &[f64; 3], pi: u32) -> bool {
         let v = self.tet_v[t as usize];
-        if let Some(g) = v.iter().position(|&x| x == GHOST) {
-            match self.orient_replace(t, g, p) {
-                Sign::Positive => true,
-                Sign::Negative => false,
-                Sign::Zero => {
-                    let u = self.neighbor(t, g);
-                    self.finite_conflict(u, p, pi)
-                }
+        // GHOST is the largest id: one comparison sends the finite tets to the filter
+        if v[0].max(v[1]).max(v[2]).max(v[3]) != GHOST {
+            return self.finite_conflict(t, p, pi);
+        }
+        let g = v.iter().position(|&x| x == GHOST).unwrap_or(3);
+        match self.orient_replace(t, g, p) {
+            Sign::Positive => true,
+            Sign::Negative => false,
+            Sign::Zero => {
+                let u = self.neighbor(t, g);
+                self.finite_conflict(u, p, pi)
             }
-        } else {
-            self.finite_conflict(t, p, pi)
         }
     }
 
@@ -384,11 +385,12 @@ impl Tetrahedralization {
         ins.cavity.push(t0);
         ins.stack.push(t0);
         while let Some(t) = ins.stack.pop() {
+            let (adj, flags) = (self.tet_adj[t as usize], self.tet_flags[t as usize]);
             for f in 0..4 {
-                if constrained && self.is_constrained(t, f) {
+                if constrained && flags & (1 << f) != 0 {
                     continue;
                 }
-                let u = self.neighbor(t, f);
+                let u = ptet(adj[f]);
                 let mu = self.mark[u as usize];
                 if mu == in_cav || mu == rejected {
                     continue;

@@ -21,14 +21,13 @@
 //! sites owning the region's vertices give (mostly the value itself).
 
 use crate::delaunay::{Inserter, Location};
-use crate::filters::insphere_filter;
 use crate::flips::edge_key;
 use crate::hilbert::brio_order;
 use crate::recover::Constraints;
 use crate::tds::*;
 use crate::{TetError, TetParams};
 use rustc_hash::FxHashSet;
-use strata_predicates::{insphere_sos, orient3d_filtered, Sign};
+use strata_predicates::{orient3d_filtered, Sign};
 
 /// Nodal sizes of the surface vertices (0 for vertices without a usable edge).
 pub fn surface_sizes(points: &[[f64; 3]], tris: &[[u32; 3]], n: usize, short_ratio: f64) -> Vec<f64> {
@@ -257,23 +256,17 @@ fn etab_index(a: u32, b: u32) -> usize {
     (((a as usize) << LOCAL_BITS) | b as usize) & (ETAB_LEN - 1)
 }
 
-/// The constrained Bowyer–Watson insertion of one refinement point, leaner than the general
-/// [`Tetrahedralization::find_cavity`] / [`Tetrahedralization::commit_cavity`] pair it mirrors
-/// (same search order, same conflict tests, same new tets in the same slots, same links,
-/// same `vertex_tet` updates: the same mesh, slot for slot):
-///
-/// * the search tests interior tets by the inlined insphere filter directly (a finite tet
-///   needs no ghost test; exterior tets and constrained faces stop it, as there);
-/// * the cavity is star-shaped from `p` when every boundary face sees `p` strictly (the test
-///   of `repair_cavity`'s first pass); then it is filled at once, the new tets linked through
-///   a table of directed boundary edges over small local vertex numbers (no hashing; each
-///   edge of the closed, oriented boundary appears once in each direction), as in
-///   [`crate::bulk`]. A cavity that is not star-shaped (rare) is handed to the general pair,
-///   whose repair shrinks it.
+/// The commit of a constrained Bowyer–Watson insertion of one refinement point, leaner than
+/// the general [`Tetrahedralization::commit_cavity`] it mirrors (same new tets in the same
+/// slots, same links, same `vertex_tet` updates: the same mesh, slot for slot), on the region
+/// [`Tetrahedralization::find_cavity`] left in the [`Inserter`]: the cavity is star-shaped
+/// from `p` when every boundary face sees `p` strictly (the test of `repair_cavity`'s first
+/// pass); then it is filled at once, the new tets linked through a table of directed boundary
+/// edges over small local vertex numbers (no hashing; each edge of the closed, oriented
+/// boundary appears once in each direction), as in [`crate::bulk`]. A cavity that is not
+/// star-shaped (rare) goes to [`Tetrahedralization::commit_cavity`], whose repair shrinks it.
 #[derive(Default)]
 struct Lean {
-    cavity: Vec<u32>,
-    stack: Vec<u32>,
     /// The boundary faces in fill order: the new tet (the cavity tet with slot `f` replaced by
     /// the point), the outer face, `f`, constrained.
     bnd: Vec<([u32; 4], u32, u8, bool)>,
@@ -284,92 +277,16 @@ struct Lean {
     /// Per-vertex stamp and local number of the current boundary.
     vloc: Vec<(u32, u32)>,
     stamp: u32,
-    /// The `(in cavity, rejected)` marks of the last search.
-    marks: (u32, u32),
 }
 
 impl Lean {
-    /// True when tet `u` conflicts with `p` (id `pi`), as [`Tetrahedralization::in_conflict`].
-    #[inline(always)]
-    fn conflict(tds: &Tetrahedralization, u: u32, p: &[f64; 3], pi: u32) -> bool {
-        let v = tds.tet_v[u as usize];
-        if v[0].max(v[1]).max(v[2]).max(v[3]) == GHOST {
-            return tds.in_conflict(u, p, pi);
-        }
-        let q = |i: usize| &tds.points[v[i] as usize];
-        let s = match insphere_filter(q(0), q(1), q(2), q(3), p) {
-            Some(s) => s,
-            None => {
-                let id = |x: u32| if tds.sos_ids.is_empty() { x } else { tds.sos_ids[x as usize] };
-                insphere_sos(q(0), q(1), q(2), q(3), p, id(v[0]), id(v[1]), id(v[2]), id(v[3]), id(pi))
-            }
-        };
-        s == Sign::Positive
-    }
-
-    /// The conflict region of `pi` from `t0` (constrained mode), as
-    /// [`Tetrahedralization::find_cavity`]: `visit` on each tet as it joins (false abandons).
-    #[inline(never)]
-    fn search<F: FnMut(&Tetrahedralization, u32) -> bool>(
-        &mut self,
-        tds: &mut Tetrahedralization,
-        pi: u32,
-        t0: u32,
-        ins: &mut Inserter,
-        visit: &mut F,
-    ) -> bool {
-        let p = tds.points[pi as usize];
-        let in_cav = tds.new_mark();
-        let rejected = tds.new_mark();
-        self.marks = (in_cav, rejected);
-        self.cavity.clear();
-        self.stack.clear();
-        if !visit(tds, t0) {
-            return false;
-        }
-        tds.mark[t0 as usize] = in_cav;
-        self.cavity.push(t0);
-        self.stack.push(t0);
-        let mut tests = 0u64;
-        while let Some(t) = self.stack.pop() {
-            let (adj, fl) = (tds.tet_adj[t as usize], tds.tet_flags[t as usize]);
-            for f in 0..4 {
-                if fl & (1 << f) != 0 {
-                    continue;
-                }
-                let u = ptet(adj[f]);
-                let mu = tds.mark[u as usize];
-                if mu == in_cav || mu == rejected {
-                    continue;
-                }
-                if tds.tet_flags[u as usize] & FLAG_EXTERIOR != 0 {
-                    tds.mark[u as usize] = rejected;
-                    continue;
-                }
-                tests += 1;
-                if Self::conflict(tds, u, &p, pi) {
-                    if !visit(tds, u) {
-                        ins.num_conflict_tests += tests;
-                        return false;
-                    }
-                    tds.mark[u as usize] = in_cav;
-                    self.cavity.push(u);
-                    self.stack.push(u);
-                } else {
-                    tds.mark[u as usize] = rejected;
-                }
-            }
-        }
-        ins.num_conflict_tests += tests;
-        true
-    }
-
-    /// Inserts `pi` into the region of the last [`Self::search`] (from `t0`): `Ok(true)` with
+    /// Inserts `pi` into the region of the last [`Tetrahedralization::find_cavity`] (from
+    /// `t0`, constrained, held by `ins`): `Ok(true)` with
     /// the new tets in `self.new_tets`, `Ok(false)` (mesh unchanged) when `t0` would have to
     /// go, as [`Tetrahedralization::commit_cavity`].
     #[inline(never)]
     fn commit(&mut self, tds: &mut Tetrahedralization, pi: u32, t0: u32, ins: &mut Inserter) -> Result<bool, TetError> {
-        let in_cav = self.marks.0;
+        let in_cav = ins.marks.0;
         self.bnd.clear();
         self.loc.clear();
         // local numbers of the boundary vertices, given as the faces are collected
@@ -384,7 +301,7 @@ impl Lean {
         let stamp = self.stamp;
         let mut nloc = 0u32;
         let mut star = true;
-        'scan: for &t in &self.cavity {
+        'scan: for &t in &ins.cavity {
             let v = tds.tet_v[t as usize];
             if v.contains(&GHOST) {
                 star = false;
@@ -417,16 +334,16 @@ impl Lean {
             }
         }
         if !star {
-            // the general path: the same region again, repaired
-            if !tds.find_cavity(pi, t0, ins, true, &mut |_, _| true) || !tds.commit_cavity(pi, t0, ins, true)? {
+            // the general path: the same region, repaired
+            if !tds.commit_cavity(pi, t0, ins, true)? {
                 return Ok(false);
             }
             self.new_tets.clear();
             self.new_tets.extend_from_slice(ins.new_tets());
             return Ok(true);
         }
-        ins.num_cavity_tets += self.cavity.len() as u64;
-        for &t in &self.cavity {
+        ins.num_cavity_tets += ins.cavity.len() as u64;
+        for &t in &ins.cavity {
             tds.release(t);
         }
         // the new tets, in the order and slots of `fill_cavity` (`Tetrahedralization::alloc`)
@@ -910,7 +827,7 @@ pub fn refine(
                 upper_site: NONE,
                 lower: 0.0,
             };
-            let found = lean.search(tds, id, t0, ins, &mut |tds, t| scan.visit(tds, t));
+            let found = tds.find_cavity(id, t0, ins, true, &mut |tds, t| scan.visit(tds, t));
             let hq = if found {
                 let (dv, df, upper, lower) = (scan.dv2.sqrt(), scan.df, scan.upper, scan.lower);
                 if dv >= EXCLUSION * lower && df >= FACE_EXCLUSION * lower {
