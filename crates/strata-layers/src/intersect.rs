@@ -835,6 +835,20 @@ mod tests {
         }
     }
 
+    /// Per node the outcome of a check in [`brute_force`]'s coding: 2 intersection, 1
+    /// proximity, 0 none (9 for any other reason, which the checker never gives).
+    fn stop_codes(nn: usize, stops: &[(usize, StopReason)]) -> Vec<u8> {
+        let mut got = vec![0u8; nn];
+        for &(i, r) in stops {
+            got[i] = match r {
+                StopReason::Intersection => 2,
+                StopReason::Proximity => 1,
+                _ => 9,
+            };
+        }
+        got
+    }
+
     fn brute_force(c: &IntersectionChecker, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> Vec<u8> {
         let nn = c.num_nodes;
         let nf = c.num_front_faces;
@@ -933,14 +947,7 @@ mod tests {
             let want = brute_force(&checker, &front, &img, &moving);
             let mut stops = Vec::new();
             checker.check_layer(&front, &img, &moving, &mut stops);
-            let mut got = vec![0u8; nn];
-            for &(i, r) in &stops {
-                got[i] = match r {
-                    StopReason::Intersection => 2,
-                    StopReason::Proximity => 1,
-                    _ => 9,
-                };
-            }
+            let got = stop_codes(nn, &stops);
             assert_eq!(got, want, "seed {seed}");
             for v in want {
                 seen[v as usize] += 1;
@@ -999,14 +1006,7 @@ mod tests {
                     let want = brute_force(&checker, &front, &img, &moving);
                     let mut stops = Vec::new();
                     checker.check_layer(&front, &img, &moving, &mut stops);
-                    let mut got = vec![0u8; nn];
-                    for &(i, r) in &stops {
-                        got[i] = match r {
-                            StopReason::Intersection => 2,
-                            StopReason::Proximity => 1,
-                            _ => 9,
-                        };
-                    }
+                    let got = stop_codes(nn, &stops);
                     assert_eq!(got, want, "seed {seed} layer {layer}");
                     for (i, &v) in want.iter().enumerate() {
                         seen[v as usize] += 1;
