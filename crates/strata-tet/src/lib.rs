@@ -523,11 +523,8 @@ pub fn verify_output(mesh: &VolumeMesh, surface: &SurfaceMesh) -> Result<(), Tet
         return Err(TetError::CapacityExceeded);
     }
     let adj = match_faces(mesh)?;
-    let mut face_map: FxHashMap<[u32; 3], u32> = FxHashMap::default();
-    for (i, t) in surface.tris.iter().enumerate() {
-        face_map.entry(flips::face_key([t[0].0, t[1].0, t[2].0])).or_insert(i as u32);
-    }
-    verify_with_adjacency(mesh, surface, &face_map, &adj)
+    let cons = recover::Constraints::new(surface.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect());
+    verify_with_adjacency(mesh, surface, &cons.face_map, &adj)
 }
 
 /// The face adjacency of the tets of `mesh` (as [`verify_with_adjacency`] takes it) by
