@@ -24,7 +24,7 @@
 //! out-of-range vertex id or a non-finite point are skipped and counted, never a panic.
 
 use crate::cell::{descriptor, CellKind, PYRAMID_APEX_NEIGHBOURS};
-use crate::geom::{cross, dot, norm, normalize, sub};
+use crate::geom::{cross, dot, norm, normalize, scale, sub};
 use crate::volume::{CellRef, VolumeMesh};
 use rayon::prelude::*;
 use strata_predicates::{orient3d, orient3d_all_positive, Sign};
@@ -322,6 +322,191 @@ pub fn tet_dihedral_min_max(p: &[[f64; 3]; 4]) -> (f64, f64) {
     (180.0 - dmin.acos().to_degrees(), 180.0 - dmax.acos().to_degrees())
 }
 
+/// The directed edge `(i, j)` of an edge list as `(k, s)`: `p_j − p_i = s·(p_b − p_a)` for
+/// edge `k = (a, b)`, `s = ±1` (compile-time tables; a pair that is no edge fails the build).
+const fn directed(edges: &[[usize; 2]], i: usize, j: usize) -> (usize, f64) {
+    let mut k = 0;
+    while k < edges.len() {
+        if edges[k][0] == i && edges[k][1] == j {
+            return (k, 1.0);
+        }
+        if edges[k][0] == j && edges[k][1] == i {
+            return (k, -1.0);
+        }
+        k += 1;
+    }
+    panic!("not an edge")
+}
+
+/// The corner frames of a descriptor as directed edges from the corner.
+const fn frame_edges<const C: usize>(edges: &[[usize; 2]], frames: &[[usize; 3]]) -> [[(usize, f64); 3]; C] {
+    let mut t = [[(0, 1.0); 3]; C];
+    let mut c = 0;
+    while c < C {
+        let mut i = 0;
+        while i < 3 {
+            t[c][i] = directed(edges, c, frames[c][i]);
+            i += 1;
+        }
+        c += 1;
+    }
+    t
+}
+
+/// The faces with `N` vertices of a descriptor, in descriptor order, as their directed edges
+/// `(f_i, f_{i+1})`.
+const fn face_edges<const N: usize, const F: usize>(
+    edges: &[[usize; 2]],
+    faces: &[&[usize]],
+) -> [[(usize, f64); N]; F] {
+    let mut t = [[(0, 1.0); N]; F];
+    let (mut f, mut out) = (0, 0);
+    while f < faces.len() {
+        if faces[f].len() == N {
+            let mut i = 0;
+            while i < N {
+                t[out][i] = directed(edges, faces[f][i], faces[f][(i + 1) % N]);
+                i += 1;
+            }
+            out += 1;
+        }
+        f += 1;
+    }
+    assert!(out == F, "face count");
+    t
+}
+
+const TET_FRAMES: [[(usize, f64); 3]; 4] = frame_edges::<4>(crate::cell::TET.edges, crate::cell::TET.corner_frames);
+const TET_TRIS: [[(usize, f64); 3]; 4] = face_edges::<3, 4>(crate::cell::TET.edges, crate::cell::TET.faces);
+const PRISM_FRAMES: [[(usize, f64); 3]; 6] =
+    frame_edges::<6>(crate::cell::PRISM.edges, crate::cell::PRISM.corner_frames);
+const PRISM_TRIS: [[(usize, f64); 3]; 2] = face_edges::<3, 2>(crate::cell::PRISM.edges, crate::cell::PRISM.faces);
+const PRISM_QUADS: [[(usize, f64); 4]; 3] = face_edges::<4, 3>(crate::cell::PRISM.edges, crate::cell::PRISM.faces);
+
+/// The edges of one cell, each subtracted, measured and normalised once. The measures below
+/// read the vector `p_j − p_i` of a directed edge as `±e_k`; subtraction is exactly
+/// antisymmetric and negation exact, so every value equals the one of the per-corner and
+/// per-face functions ([`scaled_jacobian`], [`equiangle_skewness`], [`prism_corner_rho`],
+/// [`tet_dihedral_min_max`]) bit for bit, with a third of the square roots.
+struct CellEdges<const E: usize> {
+    v: [[f64; 3]; E],
+    d2: [f64; E],
+    len: [f64; E],
+    /// `normalize(v)`, zero where that is `None` (see `all_unit`).
+    unit: [[f64; 3]; E],
+    /// Every edge has a positive finite length.
+    all_unit: bool,
+}
+
+impl<const E: usize> CellEdges<E> {
+    #[inline(always)]
+    fn new<const V: usize>(p: &[[f64; 3]; V], edges: &[[usize; 2]]) -> Self {
+        let mut e = CellEdges { v: [[0.0; 3]; E], d2: [0.0; E], len: [0.0; E], unit: [[0.0; 3]; E], all_unit: true };
+        for (k, &[a, b]) in edges.iter().enumerate().take(E) {
+            let v = sub(p[b], p[a]);
+            let d2 = dot(v, v);
+            let n = d2.sqrt();
+            e.v[k] = v;
+            e.d2[k] = d2;
+            e.len[k] = n;
+            // `normalize`, with the length already known
+            if n > 0.0 && n.is_finite() {
+                e.unit[k] = scale(v, 1.0 / n);
+            } else {
+                e.all_unit = false;
+            }
+        }
+        e
+    }
+
+    /// `p_j − p_i` of directed edge `(k, s)`.
+    #[inline(always)]
+    fn vec(&self, (k, s): (usize, f64)) -> [f64; 3] {
+        scale(self.v[k], s)
+    }
+
+    /// [`scaled_jacobian`] over corner frames given as directed edges (tets and prisms: every
+    /// frame runs along edges).
+    #[inline(always)]
+    fn scaled_jacobian<const C: usize>(&self, frames: &[[(usize, f64); 3]; C], ideal: f64) -> f64 {
+        let mut m = f64::INFINITY;
+        for [a, b, d] in frames {
+            let l = self.len[a.0] * self.len[b.0] * self.len[d.0];
+            let j =
+                if l > 0.0 && l.is_finite() { dot(cross(self.vec(*a), self.vec(*b)), self.vec(*d)) / l } else { 0.0 };
+            m = m.min(j / ideal);
+        }
+        m.clamp(-1.0, 1.0)
+    }
+
+    /// `(min, max)` corner cosine over faces of `N` vertices given as directed edges (every
+    /// edge has a unit vector).
+    #[inline(always)]
+    fn cos_range<const N: usize, const F: usize>(&self, faces: &[[(usize, f64); N]; F]) -> (f64, f64) {
+        let (mut cmin, mut cmax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for f in faces {
+            for i in 0..N {
+                let (u, w) = (f[(i + N - 1) % N], f[i]);
+                // −ê_{i−1}·ê_i
+                let c = dot(scale(self.unit[u.0], -u.1), scale(self.unit[w.0], w.1)).clamp(-1.0, 1.0);
+                cmin = cmin.min(c);
+                cmax = cmax.max(c);
+            }
+        }
+        (cmin, cmax)
+    }
+}
+
+/// [`prism_scaled_aspect_ratio`] from the shared edges.
+#[inline(always)]
+fn prism_rho(e: &CellEdges<9>) -> f64 {
+    // end triangles (0, 1, 2) and (3, 4, 5): edges (a, b), (b, c), (c, a) are 0, 1, 2 and
+    // 3, 4, 5, all forward; c − a is the reverse of edge (c, a); laterals 6, 7, 8
+    let mut out = [0.0; 6];
+    for (base, k0) in [(0usize, 0usize), (3, 3)] {
+        // tri_shape(p_a, p_b, p_c) and the normal of the same cross product
+        let x = cross(e.v[k0], scale(e.v[k0 + 2], -1.0));
+        let nx = norm(x);
+        let area = 0.5 * nx;
+        let l2 = e.d2[k0] + e.d2[k0 + 1] + e.d2[k0 + 2];
+        let q = if l2 > 0.0 && l2.is_finite() { (4.0 * 3f64.sqrt() * area / l2).min(1.0) } else { 0.0 };
+        if nx > 0.0 && nx.is_finite() {
+            let n = scale(x, 1.0 / nx);
+            for k in 0..3 {
+                let l = e.len[6 + k];
+                if l > 0.0 && l.is_finite() {
+                    out[base + k] = q * dot(e.unit[6 + k], n).clamp(-1.0, 1.0);
+                }
+            }
+        }
+    }
+    out.into_iter().fold(f64::INFINITY, f64::min)
+}
+
+/// [`tet_dihedral_min_max`] from the shared edges (the general function when a face is
+/// degenerate).
+#[inline(always)]
+fn tet_dihedrals(e: &CellEdges<6>, p: &[[f64; 3]; 4]) -> (f64, f64) {
+    let mut nrm = [[0.0; 3]; 4];
+    for (k, f) in TET_TRIS.iter().enumerate() {
+        // the face's (f0, f1) and (f0, f2) = −(f2, f0)
+        let (a, c) = (f[0], f[2]);
+        match normalize(cross(e.vec(a), scale(e.vec(c), -1.0))) {
+            Some(n) => nrm[k] = n,
+            None => return tet_dihedral_min_max(p),
+        }
+    }
+    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for ed in crate::cell::TET.edges.iter() {
+        let mut others = (0..4).filter(|v| *v != ed[0] && *v != ed[1]);
+        let (fa, fb) = (others.next().unwrap_or(0), others.next().unwrap_or(0));
+        let d = dot(nrm[fa], nrm[fb]).clamp(-1.0, 1.0);
+        dmin = dmin.min(d);
+        dmax = dmax.max(d);
+    }
+    (180.0 - dmin.acos().to_degrees(), 180.0 - dmax.acos().to_degrees())
+}
+
 /// All measures of one cell.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct CellQuality {
@@ -344,6 +529,46 @@ pub fn cell_quality(kind: CellKind, p: &[[f64; 3]]) -> CellQuality {
 
 /// [`cell_quality`] with [`is_valid_cell`] already decided.
 fn cell_quality_given_validity(kind: CellKind, p: &[[f64; 3]], valid: bool) -> CellQuality {
+    // tets and prisms, nearly all cells of a hybrid mesh: each edge measured once
+    if let (CellKind::Prism, Ok(q)) = (kind, <&[[f64; 3]; 6]>::try_from(p)) {
+        let e = CellEdges::<9>::new(q, crate::cell::PRISM.edges);
+        let skewness = if e.all_unit {
+            let (t0, t1) = e.cos_range(&PRISM_TRIS);
+            let (q0, q1) = e.cos_range(&PRISM_QUADS);
+            0f64.max(skewness_from_cos_range(3, t0, t1)).max(skewness_from_cos_range(4, q0, q1))
+        } else {
+            1.0
+        };
+        return CellQuality {
+            scaled_jacobian: e.scaled_jacobian(&PRISM_FRAMES, SIN_60),
+            skewness,
+            valid,
+            rho: Some(prism_rho(&e)),
+            dihedral_deg: None,
+        };
+    }
+    if let (CellKind::Tet, Ok(q)) = (kind, <&[[f64; 3]; 4]>::try_from(p)) {
+        let e = CellEdges::<6>::new(q, crate::cell::TET.edges);
+        let skewness = if e.all_unit {
+            let (t0, t1) = e.cos_range(&TET_TRIS);
+            0f64.max(skewness_from_cos_range(3, t0, t1))
+        } else {
+            1.0
+        };
+        return CellQuality {
+            scaled_jacobian: e.scaled_jacobian(&TET_FRAMES, HALF_SQRT_2),
+            skewness,
+            valid,
+            rho: None,
+            dihedral_deg: Some(tet_dihedrals(&e, q)),
+        };
+    }
+    cell_quality_separately(kind, p, valid)
+}
+
+/// [`cell_quality_given_validity`] measure by measure, each with its own function (the
+/// reference of the fused tet and prism paths).
+fn cell_quality_separately(kind: CellKind, p: &[[f64; 3]], valid: bool) -> CellQuality {
     let rho = match (kind, <&[[f64; 3]; 6]>::try_from(p.get(..6).unwrap_or(&[]))) {
         (CellKind::Prism, Ok(q)) => Some(prism_scaled_aspect_ratio(q)),
         _ => None,
@@ -782,6 +1007,59 @@ mod tests {
         assert_eq!(equiangle_skewness(CellKind::Prism, &p), 1.0);
         let flat = [[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 1.0]];
         assert_eq!(tet_dihedral_min_max(&flat).0, 0.0);
+    }
+
+    /// The fused tet and prism paths give every measure of the separate functions bit for
+    /// bit: random, nearly degenerate, inverted and degenerate cells (zero-length edges, flat
+    /// faces, coincident top and bottom).
+    #[test]
+    fn fused_cell_measures_equal_the_separate_ones_bit_for_bit() {
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let bits = |q: CellQuality| {
+            (
+                q.scaled_jacobian.to_bits(),
+                q.skewness.to_bits(),
+                q.valid,
+                q.rho.map(f64::to_bits),
+                q.dihedral_deg.map(|(a, b)| (a.to_bits(), b.to_bits())),
+            )
+        };
+        let refs: [(CellKind, Vec<[f64; 3]>); 2] =
+            [(CellKind::Tet, regular_tet().to_vec()), (CellKind::Prism, right_prism(0.05).to_vec())];
+        let mut cases: Vec<(CellKind, Vec<[f64; 3]>)> = Vec::new();
+        for trial in 0..6000 {
+            let (kind, r) = &refs[trial % 2];
+            let amp = [1e-9, 0.01, 0.3, 2.0][trial % 4];
+            let mut p: Vec<[f64; 3]> = r
+                .iter()
+                .map(|q| [q[0] + amp * (rnd() - 0.5), q[1] + amp * (rnd() - 0.5), q[2] + amp * (rnd() - 0.5)])
+                .collect();
+            match trial % 7 {
+                // a zero-length edge
+                0 => p[1] = p[0],
+                // a flat end face or a flat tet
+                1 => p[2] = [0.5 * (p[0][0] + p[1][0]), 0.5 * (p[0][1] + p[1][1]), 0.5 * (p[0][2] + p[1][2])],
+                // a collapsed lateral edge
+                2 if *kind == CellKind::Prism => p[3] = p[0],
+                _ => {}
+            }
+            cases.push((*kind, p));
+        }
+        for (kind, p) in &cases {
+            let valid = is_valid_cell(*kind, p);
+            let fused = cell_quality_given_validity(*kind, p, valid);
+            let separate = cell_quality_separately(*kind, p, valid);
+            assert_eq!(bits(fused), bits(separate), "{kind:?} {p:?}");
+        }
+        // the reference path for the other kinds
+        let q = cell_quality(CellKind::Pyramid, &pyramid());
+        assert_eq!(bits(q), bits(cell_quality_separately(CellKind::Pyramid, &pyramid(), q.valid)));
     }
 
     #[test]
