@@ -8,6 +8,8 @@
 //! options: --repeat R (3) --timeout S (300) --json FILE --md FILE --work DIR --geometry DIR
 //!          --seed S (42) --no-bare (skip strata refine=false,quality=false vs -pY)
 //!          --no-sized (skip `tetgen -pq1.414mY` with the `.mtr` of strata's sizes)
+//!          --no-equal (skip `tetgen -pq1.414mY` with strata's sizes scaled until TetGen makes as
+//!          many tets as strata: the like-for-like time at equal mesh size)
 //! ```
 //!
 //! Every measured run is a separate child process (this binary re-invoked with `child-*`, or
@@ -35,6 +37,10 @@ use strata_tet::TetParams;
 
 /// Label of the TetGen row that gets strata's sizing (`-m` with the `.mtr`).
 const SIZED_LABEL: &str = " + .mtr (strata's nodal sizes h_v)";
+/// The equal-size calibration stops when TetGen's tet count is within this fraction of strata's.
+const EQUAL_TOL: f64 = 0.05;
+/// At most this many calibration runs (one repeat each) before the measured one.
+const EQUAL_MAX_TRIALS: usize = 6;
 
 /// The fill cases of issue #4, relative to the shared geometry directory.
 const CASES: [(&str, &str); 6] = [
@@ -46,6 +52,7 @@ const CASES: [(&str, &str); 6] = [
     ("hemisphere_cylinder", "hemisphere_cylinder_aft_closure/hemisphere_cylinder_aft_closure_full.stl"),
 ];
 
+#[derive(Clone)]
 struct Opts {
     repeat: usize,
     timeout: Duration,
@@ -56,6 +63,7 @@ struct Opts {
     seed: u64,
     bare: bool,
     sized: bool,
+    equal: bool,
 }
 
 fn main() {
@@ -112,7 +120,7 @@ fn run(args: &[String]) -> Result<i32, String> {
             Ok(0)
         }
         _ => {
-            eprintln!("usage: tet_vs_tetgen delaunay N.. | fill CASE|PATH.. | all  [--repeat R] [--timeout S] [--json F] [--md F] [--work DIR] [--geometry DIR] [--seed S] [--no-bare] [--no-sized]");
+            eprintln!("usage: tet_vs_tetgen delaunay N.. | fill CASE|PATH.. | all  [--repeat R] [--timeout S] [--json F] [--md F] [--work DIR] [--geometry DIR] [--seed S] [--no-bare] [--no-sized] [--no-equal]");
             eprintln!("cases: {}", CASES.iter().map(|c| c.0).collect::<Vec<_>>().join(", "));
             Ok(2)
         }
@@ -131,6 +139,7 @@ fn parse_opts(a: &[String]) -> Result<(Vec<String>, Opts), String> {
         seed: 42,
         bare: true,
         sized: true,
+        equal: true,
     };
     let mut pos = Vec::new();
     let mut i = 0;
@@ -151,6 +160,11 @@ fn parse_opts(a: &[String]) -> Result<(Vec<String>, Opts), String> {
             }
             "--no-sized" => {
                 o.sized = false;
+                i += 1;
+                continue;
+            }
+            "--no-equal" => {
+                o.equal = false;
                 i += 1;
                 continue;
             }
@@ -569,6 +583,62 @@ fn run_tetgen_fill(
     FillRow { tool: format!("TetGen {switches}{label}"), status, time, wall, rss, stats, extra }
 }
 
+/// Marks the label of the equal-size TetGen row.
+const EQUAL_MARK: &str = "× c";
+
+fn tets_of(r: &FillRow) -> Option<f64> {
+    r.stats.as_ref().and_then(|s| s["tets"].as_f64())
+}
+
+/// TetGen `-pq1.414mY` with strata's nodal sizes scaled by one factor `c`, calibrated (tets
+/// scale as `c^-3`) until its tet count is within [`EQUAL_TOL`] of `target` (strata's), then
+/// measured with the usual repeats. `known`: TetGen's tet count at `c = 1`, if already run.
+/// `None` without a target or when a calibration run fails.
+#[allow(clippy::too_many_arguments)]
+fn equal_size_row(
+    dir: &Path,
+    smesh: &str,
+    mtr: &str,
+    sizes: &[f64],
+    target: Option<f64>,
+    known: Option<f64>,
+    input: &[[f64; 3]],
+    expected: f64,
+    o: &Opts,
+) -> Option<FillRow> {
+    let target = target.filter(|&t| t > 0.0)?;
+    let once = Opts { repeat: 1, ..o.clone() };
+    let write = |c: f64| {
+        let scaled: Vec<f64> = sizes.iter().map(|h| h * c).collect();
+        write_text(&dir.join(mtr), &mtr_text(&scaled)).is_ok()
+    };
+    let (mut c, mut n) = (1.0f64, known);
+    for _ in 0..EQUAL_MAX_TRIALS {
+        let got = match n {
+            Some(x) => x,
+            None => {
+                if !write(c) {
+                    return None;
+                }
+                tets_of(&run_tetgen_fill(dir, smesh, "-pq1.414mY", "", input, expected, &once))?
+            }
+        };
+        if (got / target - 1.0).abs() <= EQUAL_TOL {
+            break;
+        }
+        c *= (got / target).cbrt();
+        n = None;
+    }
+    if !write(c) {
+        return None;
+    }
+    let label = format!(" + .mtr {EQUAL_MARK} = {c:.3} (strata's sizes scaled to strata's tet count)");
+    let row = run_tetgen_fill(dir, smesh, "-pq1.414mY", &label, input, expected, o);
+    // the sized row's `.mtr` is rewritten for later runs of this case
+    let _ = write(1.0);
+    Some(row)
+}
+
 fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), String> {
     let mut md = String::from(
         "## Surface fill: body + farfield box 10× the body's largest extent (8×8 squares per side)\n\n\
@@ -578,6 +648,8 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
          CPU time = its own `Total running` − `Output` seconds (clock()) [wall time of the whole process, incl. reading .smesh, writing .node/.ele]. Dihedral angles of both meshes are computed by `strata_mesh::quality::tet_dihedral_min_max`. \
          Pairings: strata default vs `-pq1.414Y` (TetGen refines for radius-edge ratio only: far fewer tets; the target ratio ≤ 1), \
          strata default vs `-pq1.414mY` + `.mtr` (TetGen gets strata's nodal sizes h_v at every input point: like for like in sizing), \
+         strata default vs `-pq1.414mY` + `.mtr` × c (strata's sizes scaled by one factor c, found by a few calibration runs, until TetGen \
+         makes as many tets as strata within 5 %: like for like in mesh size), \
          strata refine=off quality=off vs `-pY` (boundary only). Compare tets/s as well. \"vol err\" = relative error of Σ|tet volume| vs box − body.\n\n",
     );
     let have_tetgen = on_path("tetgen").is_some();
@@ -623,6 +695,13 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
             if o.sized {
                 rows.push(run_tetgen_fill(&dir, &smesh, "-pq1.414mY", SIZED_LABEL, &dom.points, expected, o));
             }
+            if o.equal {
+                let target = rows[0].stats.as_ref().and_then(|s| s["tets"].as_f64());
+                let known = rows.iter().find(|r| r.tool.ends_with(SIZED_LABEL)).and_then(tets_of);
+                if let Some(row) = equal_size_row(&dir, &smesh, &mtr, &sizes, target, known, &dom.points, expected, o) {
+                    rows.push(row);
+                }
+            }
         }
         if o.bare {
             rows.push(run_strata_fill(path, "bare", o));
@@ -638,7 +717,10 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
         let t_of = |tool: &str| rows.iter().find(|r| r.tool.starts_with(tool)).and_then(|r| r.time);
         let r_q = ratio(t_of("strata (default"), t_of("TetGen -pq1.414Y"));
         let r_b = ratio(t_of("strata refine=off"), t_of("TetGen -pY"));
-        let r_m = ratio(t_of("strata (default"), t_of("TetGen -pq1.414mY"));
+        let sized_row = rows.iter().find(|r| r.tool.ends_with(SIZED_LABEL));
+        let r_m = ratio(t_of("strata (default"), sized_row.and_then(|r| r.time));
+        let equal_time = rows.iter().find(|r| r.tool.contains(EQUAL_MARK)).and_then(|r| r.time);
+        let r_e = ratio(t_of("strata (default"), equal_time);
         let rate = |tool: &str| {
             rows.iter().find(|r| r.tool.starts_with(tool)).and_then(|r| {
                 let n = r.stats.as_ref().and_then(|s| s["tets"].as_f64())?;
@@ -646,7 +728,7 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
             })
         };
         let rr_q = ratio(rate("TetGen -pq1.414Y"), rate("strata (default"));
-        let rr_m = ratio(rate("TetGen -pq1.414mY"), rate("strata (default"));
+        let rr_m = ratio(rate(&format!("TetGen -pq1.414mY{SIZED_LABEL}")), rate("strata (default"));
         md.push_str("| tool | CPU s [wall] | peak MiB | points | tets | k tets/s | min dihedral ° | max dihedral ° | tets < 5° | of which all 4 vertices on the surface | vol err | status |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
         for r in &rows {
             let g = |k: &str| r.stats.as_ref().map(|s| s[k].clone()).unwrap_or(Value::Null);
@@ -671,10 +753,12 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
         md.push_str(&format!(
             "\nCPU-time ratios: strata default / TetGen -pq1.414Y: **{}** (target ≤ 1; different sizing); \
              strata default / TetGen -pq1.414mY with strata's sizes: **{}** (same sizing); \
+             strata default / TetGen -pq1.414mY with strata's sizes scaled to strata's tet count: **{}** (same mesh size); \
              strata refine=off / TetGen -pY: **{}** (boundary only). \
              Throughput ratios (TetGen tets/s ÷ strata tets/s): vs -pq1.414Y {}, vs -pq1.414mY {}\n",
             f2(r_q),
             f2(r_m),
+            f2(r_e),
             f2(r_b),
             f2(rr_q),
             f2(rr_m)
@@ -702,6 +786,7 @@ fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), 
             "hole_points": hp, "expected_volume": expected,
             "ratio_strata_over_tetgen_pq1414Y": r_q, "ratio_strata_bare_over_tetgen_pY": r_b,
             "ratio_strata_over_tetgen_pq1414mY_same_sizes": r_m,
+            "ratio_strata_over_tetgen_pq1414mY_same_tet_count": r_e,
             "throughput_ratio_tetgen_pq1414Y_over_strata": rr_q, "throughput_ratio_tetgen_pq1414mY_over_strata": rr_m,
             "rows": rows.iter().map(|r| json!({"tool": r.tool, "status": r.status, "wall_s": r.wall,
                 "cpu_s": r.time, "peak_rss_mib": r.rss, "stats": r.stats, "details": r.extra})).collect::<Vec<_>>()
