@@ -422,6 +422,26 @@ impl IntersectionChecker {
         moving: &[bool],
         stops: &mut Vec<(usize, StopReason)>,
     ) {
+        if !self.prepare_boxes(front, img, moving) {
+            return;
+        }
+        let Some(skins_changed) = self.update_skins(front, moving) else { return };
+        self.update_near(front, skins_changed);
+        self.collect_pairs();
+        self.narrow_phase(front, moving);
+        for (i, f) in self.flag.iter().enumerate() {
+            match f.load(Ordering::Relaxed) {
+                2 => stops.push((i, StopReason::Intersection)),
+                1 => stops.push((i, StopReason::Proximity)),
+                _ => {}
+            }
+        }
+    }
+
+    /// The boxes of a check: every triangle's new box, the moving faces' owned nodes and the
+    /// tree boxes. `false` when the check is skipped (no tree, or an invalid box).
+    #[inline(never)]
+    fn prepare_boxes(&mut self, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> bool {
         let nn = self.num_nodes;
         let nf = self.num_front_faces;
         self.points[..nn].copy_from_slice(&img[..nn]);
@@ -474,11 +494,18 @@ impl IntersectionChecker {
         // (the tree of the skins is refitted with valid boxes only: an invalid box, e.g. of a
         // non-finite image, skips the check as a failed refit always has)
         if self.bvh.is_none() || !self.boxes.iter().all(Aabb::is_valid) {
-            return;
+            return false;
         }
         self.own_start.push(self.own.len() as u32);
-        let Some(skins_changed) = self.update_skins(front, moving) else { return };
-        self.update_near(front, skins_changed);
+        true
+    }
+
+    /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
+    /// `pairs`, and the index in `own` of each owned node.
+    #[inline(never)]
+    fn collect_pairs(&mut self) {
+        let nn = self.num_nodes;
+        let nf = self.num_front_faces;
         self.own_of_node.clear();
         self.own_of_node.resize(nn, u32::MAX);
         for (k, o) in self.own.iter().enumerate() {
@@ -491,6 +518,13 @@ impl IntersectionChecker {
             ((a as usize) < nf && face_moves[a as usize] || (b as usize) < nf && face_moves[b as usize])
                 && boxes[a as usize].overlaps(&boxes[b as usize])
         }));
+    }
+
+    /// The exact tests of a check (fixed lists, `near`, `pairs`) into `flag`.
+    #[inline(never)]
+    fn narrow_phase(&mut self, front: &Front, moving: &[bool]) {
+        let nn = self.num_nodes;
+        let nf = self.num_front_faces;
         self.flag.clear();
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
@@ -613,13 +647,6 @@ impl IntersectionChecker {
                 pair_test(a as usize, b as usize);
             }
         });
-        for (i, f) in self.flag.iter().enumerate() {
-            match f.load(Ordering::Relaxed) {
-                2 => stops.push((i, StopReason::Intersection)),
-                1 => stops.push((i, StopReason::Proximity)),
-                _ => {}
-            }
-        }
     }
 
     /// Brings the skins and the skin list up to date with the tree boxes `boxes` (all valid):
@@ -633,6 +660,7 @@ impl IntersectionChecker {
     /// a pair of two such triangles is added from the smaller id). Pairs of two triangles
     /// keeping their skins keep their membership. Many leaving triangles (or the first check)
     /// rebuild everything instead. Only closed-box comparisons decide: no pair is missed.
+    #[inline(never)]
     fn update_skins(&mut self, front: &Front, moving: &[bool]) -> Option<bool> {
         let nn = self.num_nodes;
         let ntris = self.tris.len();
@@ -718,6 +746,7 @@ impl IntersectionChecker {
     /// new one (its segment, extended [`SKIN_AHEAD`] times ahead, grown by its proximity
     /// radius and [`SKIN_MARGIN`] steps); when any skin changed, `near` is made again from
     /// the `cand` rows.
+    #[inline(never)]
     fn update_near(&mut self, front: &Front, skins_changed: bool) {
         let nn = self.num_nodes;
         let mut changed = skins_changed;

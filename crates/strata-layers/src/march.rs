@@ -28,7 +28,7 @@ use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
 use crate::smooth::{smooth_directions_with, SmoothScratch};
-use crate::transition::{check_face_with_bottom, element, element_kind, Element};
+use crate::transition::{check_face_for_stop, element, element_kind, Element};
 
 /// A growing node with at most this many growing neighbours is a tower and stops.
 pub const TOWER_NEIGHBOURS: usize = 1;
@@ -240,7 +240,9 @@ pub(crate) fn march(
                 let bot = [front.node_pos[fc[0].idx()], front.node_pos[fc[1].idx()], front.node_pos[fc[2].idx()]];
                 let top = [img[fc[0].idx()], img[fc[1].idx()], img[fc[2].idx()]];
                 // the bottom face is the committed front: its shape and normal are the layer's
-                let Some(c) = check_face_with_bottom(bot, top, mv, geo.face_shape[f], geo.face_normal[f]) else {
+                // (`None` also for a face certified to stop nothing)
+                let Some(c) = check_face_for_stop(bot, top, mv, geo.face_shape[f], geo.face_normal[f], t.quality_stop)
+                else {
                     continue;
                 };
                 let node = fc[c.worst].idx();

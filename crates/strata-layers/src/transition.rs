@@ -140,6 +140,101 @@ pub fn check_face_with_bottom(
     Some(FaceCheck { valid, worst, worst_rho, worst_rel_rho: worst_rel.min(1.0) })
 }
 
+/// Margin of [`rho_certainly_passes`], in squared-cosine units: it certifies `ρ / q(F) ≥ t`
+/// only when the squared cosine it computes without any square root or division clears `t²` by
+/// this much. The computed relative ρ of [`check_face_with_bottom`] differs from the exact one
+/// by a few units in the last place (its cosines by about 1e-15, times at most
+/// `1 / CERT_MIN_SHAPE` at the top face), far below the resulting margin of at least 5e-10 in ρ.
+pub const RHO_CERT_MARGIN: f64 = 1e-9;
+/// Smallest bottom shape `q(F)` for which [`rho_certainly_passes`] certifies anything (the top
+/// face's relative ρ is `q(F')·cos / q(F)`, whose rounding grows as `1 / q(F)`).
+pub const CERT_MIN_SHAPE: f64 = 1e-3;
+/// Range of the squared lengths and areas [`rho_certainly_passes`] works with: inside it no
+/// product it forms overflows or underflows.
+const CERT_RANGE: (f64, f64) = (1e-80, 1e80);
+
+#[inline(always)]
+fn in_cert_range(x: f64) -> bool {
+    x >= CERT_RANGE.0 && x <= CERT_RANGE.1
+}
+
+/// A sufficient test, free of square roots and divisions, that [`check_face_with_bottom`] gives
+/// `worst_rho >= 0` and `worst_rel_rho >= quality_stop` (for `0 <= quality_stop <= 1`): for each
+/// moving corner `k` with lateral edge `d = top[k] − bot[k]`,
+///
+/// * bottom: `ρ/q(F) = cos(d, n_F)`, certified by `d·n_F > 0` and
+///   `(d·n_F)² ≥ (t² + RHO_CERT_MARGIN)·|d|²`;
+/// * top: `ρ'/q(F) = q(F')·cos(d, n_F') / q(F) = 2√3·(d·N) / (Σl²·|d|·q(F))` with `N` the
+///   (unnormalised) cross product and `Σl²` the squared edge lengths of the top face, computed
+///   exactly as [`tri_shape_normal`] computes them, certified by `d·N > 0` and
+///   `12·(d·N)² ≥ (t² + RHO_CERT_MARGIN)·q(F)²·(Σl²)²·|d|²`.
+///
+/// `false` (no certificate: the caller runs the full check) when a magnitude is outside the
+/// range where these products are exact enough, or `q(F) < CERT_MIN_SHAPE`.
+#[inline]
+pub fn rho_certainly_passes(
+    bot: &[[f64; 3]; 3],
+    top: &[[f64; 3]; 3],
+    moving: [bool; 3],
+    qb: f64,
+    nb: [f64; 3],
+    quality_stop: f64,
+) -> bool {
+    if !(qb >= CERT_MIN_SHAPE && (0.0..=1.0).contains(&quality_stop)) {
+        return false;
+    }
+    // the top face's cross product and squared edge lengths, as `tri_shape_normal` has them
+    let (a, b, c) = (top[0], top[1], top[2]);
+    let n = strata_mesh::geom::cross(sub(b, a), sub(c, a));
+    let s = dot(sub(b, a), sub(b, a)) + dot(sub(c, b), sub(c, b)) + dot(sub(a, c), sub(a, c));
+    if !(in_cert_range(dot(n, n)) && in_cert_range(s)) {
+        return false;
+    }
+    let c2 = quality_stop * quality_stop + RHO_CERT_MARGIN;
+    let top_k = c2 * (qb * qb) * (s * s);
+    let mut ok = true;
+    for k in 0..3 {
+        if moving[k] {
+            let d = sub(top[k], bot[k]);
+            let l2 = dot(d, d);
+            let (db, dt) = (dot(d, nb), dot(d, n));
+            ok &= in_cert_range(l2) && db > 0.0 && dt > 0.0 && db * db >= c2 * l2 && 12.0 * (dt * dt) >= top_k * l2;
+        }
+    }
+    ok
+}
+
+/// The element check of the layer loop: `None` when the face's element certainly stops nothing
+/// (nothing moves, or [`rho_certainly_passes`] and the exact validity test pass), otherwise
+/// [`check_face_with_bottom`]. A face that stops nothing under [`check_face_with_bottom`]
+/// (`valid`, `worst_rho >= 0`, `worst_rel_rho >= quality_stop`) and one given `None` here are
+/// the same faces except that `None` may also stand for such a [`FaceCheck`].
+#[inline]
+pub fn check_face_for_stop(
+    bot: [[f64; 3]; 3],
+    top: [[f64; 3]; 3],
+    moving: [bool; 3],
+    qb: f64,
+    nb: [f64; 3],
+    quality_stop: f64,
+) -> Option<FaceCheck> {
+    let kind = element_kind(moving);
+    if kind == FaceElement::None {
+        return None;
+    }
+    if rho_certainly_passes(&bot, &top, moving, qb, nb, quality_stop) {
+        let valid = match element(kind, bot, top)? {
+            Element::Prism(p) => prism_valid(&p),
+            Element::Pyramid(p) => pyramid_valid(&p),
+            Element::Tet(p) => tet_valid(&p),
+        };
+        if valid {
+            return None;
+        }
+    }
+    check_face_with_bottom(bot, top, moving, qb, nb)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -178,6 +273,98 @@ mod tests {
             let c = check_face(B, up(moving, -0.1), moving).unwrap();
             assert!(!c.valid && c.worst_rho < 0.0, "{moving:?}");
         }
+    }
+
+    /// The layer loop's decision from a check: `(corner, inverted)` of the stop, if any.
+    fn decision(c: Option<FaceCheck>, quality_stop: f64) -> Option<(usize, bool)> {
+        let c = c?;
+        if !c.valid || c.worst_rho < 0.0 {
+            Some((c.worst, true))
+        } else if c.worst_rel_rho < quality_stop {
+            Some((c.worst, false))
+        } else {
+            None
+        }
+    }
+
+    /// The certified check decides as the full one, on random faces (all moving masks, valid
+    /// and inverted, good and sliver bottoms, steep and tilted lateral edges), faces whose
+    /// relative ρ sits within a few ulps of the threshold, and degenerate ones (collapsed edges,
+    /// flat and tiny tops, huge and tiny scales); and the certificate never certifies a face
+    /// whose full check stops a node.
+    #[test]
+    fn certified_check_decides_as_the_full_check() {
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut certified, mut stops, mut near) = (0, 0, 0);
+        for case in 0..60_000 {
+            let qs: f64 = [0.1, 0.1, 0.0, 0.5, 1.0, 0.3][case % 6];
+            let scale = [1.0, 1e-3, 1e3, 1e-30, 1e35, 1.0][(case / 6) % 6];
+            let mut bot = [[0.0; 3]; 3];
+            for p in bot.iter_mut() {
+                for c in p.iter_mut() {
+                    *c = rnd() - 0.5;
+                }
+            }
+            if case % 11 == 0 {
+                // a sliver bottom
+                bot[2] = [0.5 * (bot[0][0] + bot[1][0]) + 1e-4 * rnd(), 0.5 * (bot[0][1] + bot[1][1]), bot[0][2]];
+            }
+            let (_, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            let mask = 1 + (case as u32 % 7);
+            let moving = [mask & 1 != 0, mask & 2 != 0, mask & 4 != 0];
+            let h = [0.05, 0.3, 1.0, 1e-9][(case / 7) % 4];
+            let mut top = bot;
+            for k in 0..3 {
+                if !moving[k] {
+                    continue;
+                }
+                let tilt = [0.0, 0.3, 1.5, 4.0][(case / 3) % 4];
+                let mut d = [0, 1, 2].map(|j| nb[j] + tilt * (rnd() - 0.5));
+                if case % 13 == 0 {
+                    d = d.map(|c| -c); // inverted
+                }
+                top[k] = [0, 1, 2].map(|j| bot[k][j] + h * d[j]);
+            }
+            match case % 17 {
+                0 => {
+                    // put corner 0's lateral edge on the threshold cosine with the bottom normal
+                    // (up to rounding), then nudge it by a few ulps
+                    if moving[0] {
+                        let u = strata_mesh::geom::normalize(sub(bot[1], bot[0])).unwrap();
+                        let cq = qs.clamp(0.0, 1.0);
+                        let sq = (1.0 - cq * cq).sqrt();
+                        let step = (rnd() * 8.0) as i64 - 4;
+                        for j in 0..3 {
+                            let v = bot[0][j] + h * (cq * nb[j] + sq * u[j]);
+                            top[0][j] = f64::from_bits((v.to_bits() as i64 + step) as u64);
+                        }
+                        near += 1;
+                    }
+                }
+                1 => top[1] = top[0],                // collapsed top edge
+                2 => top[2] = bot[2],                // a moving corner that does not move
+                3 => top = [top[0], top[0], top[0]], // a point top
+                _ => {}
+            }
+            let (bot, top) = (bot.map(|p| p.map(|c| c * scale)), top.map(|p| p.map(|c| c * scale)));
+            let (qb, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            let full = decision(check_face_with_bottom(bot, top, moving, qb, nb), qs);
+            let fast = decision(check_face_for_stop(bot, top, moving, qb, nb, qs), qs);
+            assert_eq!(fast, full, "case {case}: {bot:?} {top:?} {moving:?} qs {qs}");
+            if rho_certainly_passes(&bot, &top, moving, qb, nb, qs) {
+                certified += 1;
+                let c = check_face_with_bottom(bot, top, moving, qb, nb).unwrap();
+                assert!(c.worst_rho >= 0.0 && c.worst_rel_rho >= qs, "case {case}: {c:?}");
+            }
+            stops += full.is_some() as usize;
+        }
+        assert!(certified > 10_000 && stops > 10_000 && near > 1_000, "{certified} {stops} {near}");
     }
 
     #[test]
