@@ -43,7 +43,7 @@ use strata_mesh::geom::{cross, dot, sub};
 use strata_mesh::{Csr, SurfaceMesh};
 use strata_predicates::{orient3d_filtered as orient3d, Sign};
 use strata_spatial::{
-    closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, Bvh, TriBvh,
+    closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, BuildMethod, Bvh, TriBvh,
 };
 
 use crate::front::{Front, StopReason};
@@ -371,7 +371,11 @@ impl IntersectionChecker {
         let owner: Vec<u32> =
             (0..nn).map(|i| front.node_faces.row(i).first().map_or(u32::MAX, |&f| new_id[f as usize])).collect();
         let boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&tri_of(&points, *t))).collect();
-        let bvh = Bvh::build(&boxes).ok();
+        // The tree is refitted to the skins and only enumerates pairs and answers box queries:
+        // a Morton-order tree does that about as well as an SAH one (same instruction counts
+        // for the checks on ONERA M6) and builds several times faster. Its shape changes no
+        // result.
+        let bvh = Bvh::build_with(&boxes, BuildMethod::Morton).ok();
         let (edge_pairs, cand_start, cand) = adjacent_pairs(&tris, nf, points.len(), &owner);
         Self {
             num_nodes: nn,
@@ -787,7 +791,14 @@ impl IntersectionChecker {
     /// Called after a layer is committed: the old positions follow the front.
     pub fn commit_layer(&mut self, front: &Front) {
         let nn = self.num_nodes;
+        // The layer loop commits the images of its last check: those boxes are the new ones.
+        let committed_last_check = self.new_boxes.len() == self.tris.len() && self.points[..nn] == front.node_pos[..nn];
         self.old_points[..nn].copy_from_slice(&front.node_pos[..nn]);
+        if committed_last_check {
+            std::mem::swap(&mut self.old_boxes, &mut self.new_boxes);
+            self.new_boxes.clear();
+            return;
+        }
         let (old, tris) = (&self.old_points, &self.tris);
         self.old_boxes.clear();
         self.old_boxes.extend(tris.iter().map(|t| Aabb::from_points(&tri_of(old, *t))));
