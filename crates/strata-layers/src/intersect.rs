@@ -296,8 +296,13 @@ fn adjacent_pairs(
     };
     let mut row: Vec<u32> = Vec::new();
     let mut edge_pairs = Vec::new();
+    // the rows of the front faces, kept for the owners' `cand` rows below
+    let mut rows_start: Vec<u32> = Vec::with_capacity(nf + 1);
+    let mut rows: Vec<u32> = Vec::new();
     for f in 0..nf {
         adjacent(f, &mut row);
+        rows_start.push(rows.len() as u32);
+        rows.extend_from_slice(&row);
         for &g in &row {
             let tg = tris[g as usize];
             let shared = tris[f].iter().filter(|v| tg.contains(v)).count();
@@ -316,12 +321,13 @@ fn adjacent_pairs(
             }
         }
     }
+    rows_start.push(rows.len() as u32);
     let mut cand_start = Vec::with_capacity(owner.len() + 1);
     let mut cand = Vec::new();
     for (i, &f) in owner.iter().enumerate() {
         cand_start.push(cand.len() as u32);
         if (f as usize) < nf {
-            adjacent(f as usize, &mut row);
+            let row = &rows[rows_start[f as usize] as usize..rows_start[f as usize + 1] as usize];
             cand.extend(row.iter().filter(|&&g| !tris[g as usize].contains(&(i as u32))));
         }
     }
