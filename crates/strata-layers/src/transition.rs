@@ -332,20 +332,18 @@ mod tests {
                 top[k] = [0, 1, 2].map(|j| bot[k][j] + h * d[j]);
             }
             match case % 17 {
-                0 => {
+                0 if moving[0] => {
                     // put corner 0's lateral edge on the threshold cosine with the bottom normal
                     // (up to rounding), then nudge it by a few ulps
-                    if moving[0] {
-                        let u = strata_mesh::geom::normalize(sub(bot[1], bot[0])).unwrap();
-                        let cq = qs.clamp(0.0, 1.0);
-                        let sq = (1.0 - cq * cq).sqrt();
-                        let step = (rnd() * 8.0) as i64 - 4;
-                        for j in 0..3 {
-                            let v = bot[0][j] + h * (cq * nb[j] + sq * u[j]);
-                            top[0][j] = f64::from_bits((v.to_bits() as i64 + step) as u64);
-                        }
-                        near += 1;
+                    let u = strata_mesh::geom::normalize(sub(bot[1], bot[0])).unwrap();
+                    let cq = qs.clamp(0.0, 1.0);
+                    let sq = (1.0 - cq * cq).sqrt();
+                    let step = (rnd() * 8.0) as i64 - 4;
+                    for j in 0..3 {
+                        let v = bot[0][j] + h * (cq * nb[j] + sq * u[j]);
+                        top[0][j] = f64::from_bits((v.to_bits() as i64 + step) as u64);
                     }
+                    near += 1;
                 }
                 1 => top[1] = top[0],                // collapsed top edge
                 2 => top[2] = bot[2],                // a moving corner that does not move
