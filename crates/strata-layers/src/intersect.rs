@@ -43,7 +43,7 @@ use strata_mesh::geom::{cross, dot, sub};
 use strata_mesh::{Csr, SurfaceMesh};
 use strata_predicates::{orient3d_filtered as orient3d, Sign};
 use strata_spatial::{
-    closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, Bvh, TriBvh,
+    closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, BuildMethod, Bvh, TriBvh,
 };
 
 use crate::front::{Front, StopReason};
@@ -296,8 +296,13 @@ fn adjacent_pairs(
     };
     let mut row: Vec<u32> = Vec::new();
     let mut edge_pairs = Vec::new();
+    // the rows of the front faces, kept for the owners' `cand` rows below
+    let mut rows_start: Vec<u32> = Vec::with_capacity(nf + 1);
+    let mut rows: Vec<u32> = Vec::new();
     for f in 0..nf {
         adjacent(f, &mut row);
+        rows_start.push(rows.len() as u32);
+        rows.extend_from_slice(&row);
         for &g in &row {
             let tg = tris[g as usize];
             let shared = tris[f].iter().filter(|v| tg.contains(v)).count();
@@ -316,12 +321,13 @@ fn adjacent_pairs(
             }
         }
     }
+    rows_start.push(rows.len() as u32);
     let mut cand_start = Vec::with_capacity(owner.len() + 1);
     let mut cand = Vec::new();
     for (i, &f) in owner.iter().enumerate() {
         cand_start.push(cand.len() as u32);
         if (f as usize) < nf {
-            adjacent(f as usize, &mut row);
+            let row = &rows[rows_start[f as usize] as usize..rows_start[f as usize + 1] as usize];
             cand.extend(row.iter().filter(|&&g| !tris[g as usize].contains(&(i as u32))));
         }
     }
@@ -371,7 +377,11 @@ impl IntersectionChecker {
         let owner: Vec<u32> =
             (0..nn).map(|i| front.node_faces.row(i).first().map_or(u32::MAX, |&f| new_id[f as usize])).collect();
         let boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&tri_of(&points, *t))).collect();
-        let bvh = Bvh::build(&boxes).ok();
+        // The tree is refitted to the skins and only enumerates pairs and answers box queries:
+        // a Morton-order tree does that about as well as an SAH one (same instruction counts
+        // for the checks on ONERA M6) and builds several times faster. Its shape changes no
+        // result.
+        let bvh = Bvh::build_with(&boxes, BuildMethod::Morton).ok();
         let (edge_pairs, cand_start, cand) = adjacent_pairs(&tris, nf, points.len(), &owner);
         Self {
             num_nodes: nn,
@@ -422,6 +432,26 @@ impl IntersectionChecker {
         moving: &[bool],
         stops: &mut Vec<(usize, StopReason)>,
     ) {
+        if !self.prepare_boxes(front, img, moving) {
+            return;
+        }
+        let Some(skins_changed) = self.update_skins(front, moving) else { return };
+        self.update_near(front, skins_changed);
+        self.collect_pairs();
+        self.narrow_phase(front, moving);
+        for (i, f) in self.flag.iter().enumerate() {
+            match f.load(Ordering::Relaxed) {
+                2 => stops.push((i, StopReason::Intersection)),
+                1 => stops.push((i, StopReason::Proximity)),
+                _ => {}
+            }
+        }
+    }
+
+    /// The boxes of a check: every triangle's new box, the moving faces' owned nodes and the
+    /// tree boxes. `false` when the check is skipped (no tree, or an invalid box).
+    #[inline(never)]
+    fn prepare_boxes(&mut self, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> bool {
         let nn = self.num_nodes;
         let nf = self.num_front_faces;
         self.points[..nn].copy_from_slice(&img[..nn]);
@@ -474,11 +504,18 @@ impl IntersectionChecker {
         // (the tree of the skins is refitted with valid boxes only: an invalid box, e.g. of a
         // non-finite image, skips the check as a failed refit always has)
         if self.bvh.is_none() || !self.boxes.iter().all(Aabb::is_valid) {
-            return;
+            return false;
         }
         self.own_start.push(self.own.len() as u32);
-        let Some(skins_changed) = self.update_skins(front, moving) else { return };
-        self.update_near(front, skins_changed);
+        true
+    }
+
+    /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
+    /// `pairs`, and the index in `own` of each owned node.
+    #[inline(never)]
+    fn collect_pairs(&mut self) {
+        let nn = self.num_nodes;
+        let nf = self.num_front_faces;
         self.own_of_node.clear();
         self.own_of_node.resize(nn, u32::MAX);
         for (k, o) in self.own.iter().enumerate() {
@@ -491,6 +528,13 @@ impl IntersectionChecker {
             ((a as usize) < nf && face_moves[a as usize] || (b as usize) < nf && face_moves[b as usize])
                 && boxes[a as usize].overlaps(&boxes[b as usize])
         }));
+    }
+
+    /// The exact tests of a check (fixed lists, `near`, `pairs`) into `flag`.
+    #[inline(never)]
+    fn narrow_phase(&mut self, front: &Front, moving: &[bool]) {
+        let nn = self.num_nodes;
+        let nf = self.num_front_faces;
         self.flag.clear();
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
@@ -613,13 +657,6 @@ impl IntersectionChecker {
                 pair_test(a as usize, b as usize);
             }
         });
-        for (i, f) in self.flag.iter().enumerate() {
-            match f.load(Ordering::Relaxed) {
-                2 => stops.push((i, StopReason::Intersection)),
-                1 => stops.push((i, StopReason::Proximity)),
-                _ => {}
-            }
-        }
     }
 
     /// Brings the skins and the skin list up to date with the tree boxes `boxes` (all valid):
@@ -633,6 +670,7 @@ impl IntersectionChecker {
     /// a pair of two such triangles is added from the smaller id). Pairs of two triangles
     /// keeping their skins keep their membership. Many leaving triangles (or the first check)
     /// rebuild everything instead. Only closed-box comparisons decide: no pair is missed.
+    #[inline(never)]
     fn update_skins(&mut self, front: &Front, moving: &[bool]) -> Option<bool> {
         let nn = self.num_nodes;
         let ntris = self.tris.len();
@@ -718,6 +756,7 @@ impl IntersectionChecker {
     /// new one (its segment, extended [`SKIN_AHEAD`] times ahead, grown by its proximity
     /// radius and [`SKIN_MARGIN`] steps); when any skin changed, `near` is made again from
     /// the `cand` rows.
+    #[inline(never)]
     fn update_near(&mut self, front: &Front, skins_changed: bool) {
         let nn = self.num_nodes;
         let mut changed = skins_changed;
@@ -758,7 +797,14 @@ impl IntersectionChecker {
     /// Called after a layer is committed: the old positions follow the front.
     pub fn commit_layer(&mut self, front: &Front) {
         let nn = self.num_nodes;
+        // The layer loop commits the images of its last check: those boxes are the new ones.
+        let committed_last_check = self.new_boxes.len() == self.tris.len() && self.points[..nn] == front.node_pos[..nn];
         self.old_points[..nn].copy_from_slice(&front.node_pos[..nn]);
+        if committed_last_check {
+            std::mem::swap(&mut self.old_boxes, &mut self.new_boxes);
+            self.new_boxes.clear();
+            return;
+        }
         let (old, tris) = (&self.old_points, &self.tris);
         self.old_boxes.clear();
         self.old_boxes.extend(tris.iter().map(|t| Aabb::from_points(&tri_of(old, *t))));
