@@ -6,8 +6,8 @@
 //! triangle (the short lateral edges of stretched transition triangles would otherwise seed a
 //! needlessly fine mesh). The field is the largest one that honours these sizes and the
 //! gradation, `h(x) = min_v (h_v + (g - 1)|x - v|)` over the surface vertices `v`
-//! (`g` = [`TetParams::size_growth`]), evaluated exactly by a pruned k-d tree search
-//! ([`SizeField`]). (Interpolating the sizes along the edges of the boundary-only mesh, as
+//! (`g` = [`TetParams::size_growth`]), evaluated exactly at the surface and recovery points by
+//! a pruned k-d tree search ([`SizeField`]), which also names the site attaining it. (Interpolating the sizes along the edges of the boundary-only mesh, as
 //! before, put the tiny sizes of a trailing edge on chords across the whole domain: ONERA M6
 //! got 5x more points than its field asks for.)
 //!
@@ -16,9 +16,12 @@
 //! size to an interior point already accepted (a hash grid of those points, bucketed by size,
 //! answers first: about 3 candidates in 4 go there, before any walk) or to a vertex of its
 //! conflict region is rejected; the others are inserted by constrained Bowyer–Watson (the
-//! cavity never crosses a constrained face, so no boundary triangle is ever broken). The field
-//! at an accepted point is evaluated exactly, the search starting from the bound that the
-//! sites owning the region's vertices give (mostly the value itself).
+//! cavity never crosses a constrained face, so no boundary triangle is ever broken). An
+//! accepted point gets the smallest value `h_o + (g - 1)|p - o|` over the sites `o` owning the
+//! vertices of its region, and the site attaining it: an upper bound of the field, mostly its
+//! value (the site owning p owns a vertex near it; on the sphere 9 % of the points get more,
+//! at most 4.4 % more), with no search of the tree (which cost a third of the cavity
+//! searches: with the small slope g - 1 it prunes little).
 
 use crate::delaunay::{Inserter, Location};
 use crate::flips::edge_key;
@@ -79,13 +82,12 @@ struct CavityScan<'a> {
     dv2: f64,
     /// Distance to the nearest boundary face of the region.
     df: f64,
-    /// `min over the region vertices x of h_o + s|p - o|`, `o` the site owning `x` (an upper
-    /// bound of the field at p, mostly its value: the site owning p owns a vertex near it).
+    /// `min over the region vertices x of h_o + s|p - o|`, `o` the site owning `x` (or
+    /// `h[x] + s|p - x|` when `x` has no known site): the size given to `p` (an upper bound of
+    /// the field at p, mostly its value: the site owning p owns a vertex near it).
     upper: f64,
     /// The site attaining `upper`.
     upper_site: u32,
-    /// `max of h[x] - s|p - x|` (a lower bound).
-    lower: f64,
 }
 
 impl CavityScan<'_> {
@@ -105,7 +107,6 @@ impl CavityScan<'_> {
                 }
                 let d = d2.sqrt();
                 let hx = self.h[x as usize];
-                self.lower = self.lower.max(hx - self.s * d);
                 let o = self.owner[x as usize];
                 let u = if o != NONE { self.field.site_value(o, p) } else { hx + self.s * d };
                 if u < self.upper {
@@ -825,18 +826,13 @@ pub fn refine(
                 df: f64::INFINITY,
                 upper: f64::INFINITY,
                 upper_site: NONE,
-                lower: 0.0,
             };
             let found = tds.find_cavity(id, t0, ins, true, &mut |tds, t| scan.visit(tds, t));
+            // the size of p: the bound its region's vertices give (no field evaluation; on
+            // the sphere 9 % of the values are above the exact field, by at most 4.4 %)
             let hq = if found {
-                let (dv, df, upper, lower) = (scan.dv2.sqrt(), scan.df, scan.upper, scan.lower);
-                if dv >= EXCLUSION * lower && df >= FACE_EXCLUSION * lower {
-                    let (hq, o) = field.eval_site(&p, upper);
-                    let o = if o == NONE { scan.upper_site } else { o };
-                    (dv >= EXCLUSION * hq && df >= FACE_EXCLUSION * hq).then_some((hq, o))
-                } else {
-                    None
-                }
+                let (dv, df, hq) = (scan.dv2.sqrt(), scan.df, scan.upper);
+                (hq.is_finite() && dv >= EXCLUSION * hq && df >= FACE_EXCLUSION * hq).then_some((hq, scan.upper_site))
             } else {
                 None
             };
