@@ -67,12 +67,9 @@ const EXCLUSION: f64 = 0.7;
 /// mesh the nearest vertex of `p` is a vertex of its region (the tets around the tet holding
 /// `p` alone missed points just inserted nearby on fanning edges).
 struct CavityScan<'a> {
-    h: &'a [f64],
-    /// The site of the field attaining `h[x]` per vertex ([`NONE`]: unknown).
-    owner: &'a [u32],
+    /// Per vertex: its size, its site and its stamp.
+    vi: &'a mut [VInfo],
     field: &'a SizeField,
-    /// Per-vertex stamps: a vertex of several region tets is looked at once.
-    seen: &'a mut [u32],
     stamp: u32,
     s: f64,
     p: [f64; 3],
@@ -95,8 +92,13 @@ impl CavityScan<'_> {
     fn visit(&mut self, tds: &Tetrahedralization, t: u32) -> bool {
         let p = &self.p;
         for &x in &tds.tet_v[t as usize] {
-            if x != GHOST && self.seen[x as usize] != self.stamp {
-                self.seen[x as usize] = self.stamp;
+            if x == GHOST {
+                continue;
+            }
+            let xi = &mut self.vi[x as usize];
+            if xi.seen != self.stamp {
+                xi.seen = self.stamp;
+                let (hx, o) = (xi.h, xi.owner);
                 let d = sub(&tds.points[x as usize], p);
                 let d2 = dot(&d, &d);
                 if d2 < self.r2 {
@@ -105,10 +107,7 @@ impl CavityScan<'_> {
                 if d2 < self.dv2 {
                     self.dv2 = d2;
                 }
-                let d = d2.sqrt();
-                let hx = self.h[x as usize];
-                let o = self.owner[x as usize];
-                let u = if o != NONE { self.field.site_value(o, p) } else { hx + self.s * d };
+                let u = if o != NONE { self.field.site_value(o, p) } else { hx + self.s * d2.sqrt() };
                 if u < self.upper {
                     self.upper = u;
                     self.upper_site = o;
@@ -135,6 +134,16 @@ impl CavityScan<'_> {
         }
         true
     }
+}
+
+/// Per-vertex data of [`refine`], side by side so that the cavity scan reads one cache line
+/// per vertex: the size, the site of the field attaining it ([`NONE`]: unknown), the stamp of
+/// the last [`CavityScan`] that looked at the vertex.
+#[derive(Clone, Copy, Debug)]
+struct VInfo {
+    h: f64,
+    owner: u32,
+    seen: u32,
 }
 
 /// Euclidean distance from `p` to the closed triangle `abc`
@@ -649,7 +658,8 @@ pub fn refine(
         h.push(v);
         owner.push(o);
     }
-    let mut vseen = vec![0u32; tds.points.len()];
+    let mut vi: Vec<VInfo> = h.iter().zip(&owner).map(|(&h, &owner)| VInfo { h, owner, seen: 0 }).collect();
+    drop((h, owner));
     let mut stamp = 0u32;
     let mut lean = Lean::default();
     // interior points present now (recovery Steiner points in the domain)
@@ -665,7 +675,7 @@ pub fn refine(
         }
         for i in n_surf..tds.points.len() {
             if inside[i] {
-                grid.insert(&tds.points[i], h[i]);
+                grid.insert(&tds.points[i], vi[i].h);
             }
         }
     }
@@ -709,7 +719,7 @@ pub fn refine(
             for [i, j] in EDGES {
                 let (a, b) = edge_key(v[i], v[j]);
                 let d = sub(&tds.points[a as usize], &tds.points[b as usize]);
-                let lim = LONG_EDGE * 0.5 * (h[a as usize] + h[b as usize]);
+                let lim = LONG_EDGE * 0.5 * (vi[a as usize].h + vi[b as usize].h);
                 if dot(&d, &d) > lim * lim && seen.insert((a, b)) {
                     edges.push((a, b, t));
                 }
@@ -721,7 +731,7 @@ pub fn refine(
                 continue;
             }
             let (pa, pb) = (tds.points[a as usize], tds.points[b as usize]);
-            let (ha, hb) = (h[a as usize], h[b as usize]);
+            let (ha, hb) = (vi[a as usize].h, vi[b as usize].h);
             let l = norm(&sub(&pa, &pb)) * 2.0 / (ha + hb);
             // a short chord between two surface vertices hugs the (curved) surface: points on
             // it would make slivers against the boundary
@@ -739,20 +749,23 @@ pub fn refine(
             break;
         }
         let cpts: Vec<[f64; 3]> = cand.iter().map(|c| c.0).collect();
-        let order = brio_order(&cpts, 0xabc0 + round as u64);
+        // the candidates in insertion order, read sequentially (read through the order, they
+        // were a cache miss each)
+        let cand: Vec<([f64; 3], u32, u32, u32)> =
+            brio_order(&cpts, 0xabc0 + round as u64).iter().map(|&ci| cand[ci as usize]).collect();
+        drop(cpts);
         let mut inserted = 0usize;
-        for &ci in &order {
+        for &(p, t_hint, ea, eb) in &cand {
             if added >= budget_pts {
                 break;
             }
-            let (p, t_hint, ea, eb) = cand[ci as usize];
             // prefilter: the ends of the candidate's edge bound the field at p
             // (h[x] - s|p-x| <= h(p) <= h[x] + s|p-x|); a grid point closer than EXCLUSION
             // times the lower bound excludes it for sure
             {
                 let (pa, pb) = (&tds.points[ea as usize], &tds.points[eb as usize]);
                 let (da, db) = (norm(&sub(pa, &p)), norm(&sub(pb, &p)));
-                let (ha, hb) = (h[ea as usize], h[eb as usize]);
+                let (ha, hb) = (vi[ea as usize].h, vi[eb as usize].h);
                 let lower = (ha - s * da).max(hb - s * db);
                 let upper = (ha + s * da).min(hb + s * db);
                 let r = EXCLUSION * lower;
@@ -795,7 +808,7 @@ pub fn refine(
             let mut lower = 0.0f64;
             for &x in &tds.tet_v[t0 as usize] {
                 if x != GHOST {
-                    lower = lower.max(h[x as usize] - s * norm(&sub(&tds.points[x as usize], &p)));
+                    lower = lower.max(vi[x as usize].h - s * norm(&sub(&tds.points[x as usize], &p)));
                 }
             }
             let id = tds.points.len() as u32;
@@ -804,19 +817,14 @@ pub fn refine(
             // one walk over the conflict region: the exclusion tests as it grows, then the
             // insertion of the same region (no second search)
             let r = EXCLUSION * lower;
-            if vseen.len() < tds.points.len() {
-                vseen.resize(tds.points.len(), 0);
-            }
             stamp = stamp.wrapping_add(1);
             if stamp == 0 {
-                vseen.iter_mut().for_each(|x| *x = 0);
+                vi.iter_mut().for_each(|x| x.seen = 0);
                 stamp = 1;
             }
             let mut scan = CavityScan {
-                h: &h,
-                owner: &owner,
+                vi: &mut vi,
                 field: &field,
-                seen: &mut vseen,
                 stamp,
                 s,
                 p,
@@ -844,8 +852,7 @@ pub fn refine(
             if lean.commit(tds, id, t0, ins)? {
                 next_fresh.extend_from_slice(&lean.new_tets);
                 grid.insert(&p, hq);
-                h.push(hq);
-                owner.push(o);
+                vi.push(VInfo { h: hq, owner: o, seen: 0 });
                 inserted += 1;
                 added += 1;
             } else {
