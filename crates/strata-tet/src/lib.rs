@@ -35,10 +35,11 @@
 //!    orientation of the constraint triangles; contradictions (intersecting or mis-oriented
 //!    shells) are reported ([`TetError::InconsistentRegion`]).
 //! 5. [`refine`]: nodal sizes from the surface edge lengths (ignoring the short lateral edges of
-//!    stretched triangles), graded by [`TetParams::size_growth`] into the exact field
-//!    `h(x) = min_v h_v + (g − 1)|x − v|`; edge saturation with constrained Bowyer–Watson
-//!    insertion (cavities never cross a constrained face; no point near a vertex or a boundary
-//!    face of its cavity).
+//!    stretched triangles), graded by [`TetParams::size_growth`] into the field
+//!    `h(x) = min_v h_v + (g − 1)|x − v|` (exact at the surface, an upper bound from the sites
+//!    owning nearby vertices at the points refinement adds); edge saturation with constrained
+//!    Bowyer–Watson insertion (cavities never cross a constrained face; no point near a vertex
+//!    or a boundary face of its cavity).
 //! 6. [`improve`]: flips, collapse of interior vertices, point insertion in small cavities and
 //!    smoothing of interior vertices around bad tets; min/max dihedral angles and the number of
 //!    tets below 5° are reported in [`TetOutput`].
