@@ -30,6 +30,15 @@ pub struct FrontGeometry {
     /// Per node: active and flat ([`is_flat`] of its face normals with the flat angle given
     /// to [`FrontGeometry::compute_for_layer`]; all `false` after [`FrontGeometry::compute`]).
     pub flat: Vec<bool>,
+    /// Per active flat node after [`FrontGeometry::compute_for_layer`]: the normalised mean of
+    /// its face normals (in `node_faces` order, as [`crate::directions::mean_normal`] sums
+    /// them), the direction [`crate::directions::marching_direction`] gives a flat node.
+    /// Unset (stale) at the other nodes.
+    pub flat_dir: Vec<[f64; 3]>,
+    /// Per active flat node: [`crate::directions::min_dot`] of [`FrontGeometry::flat_dir`]
+    /// with its face normals, or `-inf` when the mean is undefined (what
+    /// `mean_normal` rejects) or a face normal is zero (degenerate face). Unset elsewhere.
+    pub flat_min_dot: Vec<f64>,
     /// Work arrays of the per-layer computation, kept across layers (no per-layer allocation).
     needs_angles: Vec<bool>,
     count: Vec<u32>,
@@ -109,6 +118,8 @@ impl FrontGeometry {
         needs_angles.clear();
         needs_angles.resize(nn, true);
         if let Some(deg) = flat_deg {
+            out.flat_dir.resize(nn, [0.0; 3]);
+            out.flat_min_dot.resize(nn, f64::NEG_INFINITY);
             let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
             let cos_flat = flat_deg_cos(deg);
             for i in 0..nn {
@@ -118,8 +129,18 @@ impl FrontGeometry {
                 }
                 normals.clear();
                 normals.extend(front.node_faces.row(i).iter().map(|&f| out.face_normal[f as usize]));
-                out.flat[i] = is_flat_cos(&normals, cos_flat);
-                needs_angles[i] = !out.flat[i];
+                let flat = is_flat_cos(&normals, cos_flat);
+                out.flat[i] = flat;
+                needs_angles[i] = !flat;
+                if flat {
+                    // the flat direction while the normals are at hand (one gather per node)
+                    let (d, m) = match crate::directions::mean_normal(&normals) {
+                        Some(d) if !normals.contains(&[0.0; 3]) => (d, crate::directions::min_dot(d, &normals)),
+                        _ => ([0.0; 3], f64::NEG_INFINITY),
+                    };
+                    out.flat_dir[i] = d;
+                    out.flat_min_dot[i] = m;
+                }
             }
         }
         let mut count = std::mem::take(&mut out.count);

@@ -23,11 +23,11 @@ use rayon::prelude::*;
 use crate::classify::{classify_with_flat, FrontGeometry};
 use crate::directions::{marching_direction, min_dot, warm_start_keeps};
 use crate::distances::{compute_steps_with, StepScratch};
-use crate::front::{Front, NodeState, StopReason};
+use crate::front::{Front, NodeClass, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
-use crate::smooth::{smooth_directions_with, SmoothScratch};
+use crate::smooth::{smooth_directions_prepared, SmoothScratch};
 use crate::transition::{check_face_with_bottom, element, element_kind, Element};
 
 /// A growing node with at most this many growing neighbours is a tower and stops.
@@ -38,7 +38,8 @@ enum NodeDirection {
     Inactive,
     Degenerate,
     Invisible(crate::front::NodeClass),
-    Dir(crate::front::NodeClass, [f64; 3]),
+    /// Class, direction and its `min_dot` with the node's face normals.
+    Dir(crate::front::NodeClass, [f64; 3], f64),
 }
 
 /// Wall-clock time spent in each stage (seconds).
@@ -111,6 +112,8 @@ pub(crate) fn march(
     let mut step_scratch = StepScratch::default();
     let mut active_now: Vec<bool> = Vec::with_capacity(nn);
     let mut outcome: Vec<NodeDirection> = Vec::with_capacity(nn);
+    // per active node: `min_dot` of its direction with its face normals (for the smoothing)
+    let mut dir_min_dot = vec![0.0; nn];
     let mut new_top: Vec<VertexId> = Vec::with_capacity(nn);
     let mut stops: Vec<(usize, StopReason)> = Vec::new();
     for m in 1..=p.num_layers {
@@ -156,6 +159,12 @@ pub(crate) fn march(
                         if !fr.is_active(i) {
                             return NodeDirection::Inactive;
                         }
+                        // A flat node with its mean normal visible (the usual case): the
+                        // direction `marching_direction` gives, found by the geometry pass.
+                        // The warm start needs the normals: the general path below.
+                        if geo.flat[i] && geo.flat_min_dot[i] >= sin_margin && !(m > 1 && t.warm_start_deg > 0.0) {
+                            return NodeDirection::Dir(NodeClass::Flat, geo.flat_dir[i], geo.flat_min_dot[i]);
+                        }
                         normals.clear();
                         let mut degenerate = false;
                         for &f in fr.node_faces.row(i) {
@@ -178,7 +187,8 @@ pub(crate) fn march(
                                     let a = min_dot(prev, normals);
                                     a >= sin_margin && warm_start_keeps(a, min_dot(d, normals), t.warm_start_deg)
                                 };
-                                NodeDirection::Dir(class, if keep { prev } else { d })
+                                let d = if keep { prev } else { d };
+                                NodeDirection::Dir(class, d, min_dot(d, normals))
                             }
                             None => NodeDirection::Invisible(class),
                         }
@@ -194,13 +204,14 @@ pub(crate) fn march(
                     front.node_class[i] = c;
                     front.stop(i, StopReason::NoVisibleDirection);
                 }
-                NodeDirection::Dir(c, d) => {
+                NodeDirection::Dir(c, d, a) => {
                     front.node_class[i] = c;
                     front.node_dir[i] = d;
+                    dir_min_dot[i] = a;
                 }
             }
         }
-        smooth_directions_with(front, &geo, t, &mut smooth_scratch);
+        smooth_directions_prepared(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
         let mut t1 = Instant::now();
         timings.directions += (t1 - t0).as_secs_f64();
         if m == 1 && p.gap_fraction > 0.0 {

@@ -11,7 +11,7 @@
 //! iteration costs one weighted sum and one visibility test per node.
 
 use rayon::prelude::*;
-use strata_mesh::geom::{add, dist, dot, normalize, scale, sub};
+use strata_mesh::geom::{add, dist, dot, normalize, scale};
 
 use crate::classify::FrontGeometry;
 use crate::front::{Front, NodeClass};
@@ -30,9 +30,6 @@ pub const CONCAVE_RINGS: usize = 10;
 /// the log-α smoothing of the distances, with few and mostly dense lists, uses
 /// [`crate::distances::DENSE_STEP_WORK_DIVISOR`].
 pub const DENSE_WORK_DIVISOR: usize = 8;
-/// With more than `1 / DENSE_CHANGED_DIVISOR` of the nodes changed, the next work list is
-/// found by one pass over the nodes instead of from the neighbourhoods of the changed ones.
-pub const DENSE_CHANGED_DIVISOR: usize = 8;
 /// A node with an incident fluid angle below this (degrees) is strongly concave.
 pub const STRONG_CONCAVE_DEG: f64 = 150.0;
 
@@ -50,6 +47,9 @@ pub struct SmoothScratch {
     smoothable: Vec<bool>,
     terms: Vec<(u32, f64)>,
     term_start: Vec<u32>,
+    /// Per node: the common weight of a row of all `node_nbrs` (weights 1, all active), or 0
+    /// when the row is `terms`.
+    uniform: Vec<f64>,
     d_nb: Vec<f64>,
     changed_list: Vec<u32>,
     in_work: Vec<bool>,
@@ -64,6 +64,28 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
 
 /// [`smooth_directions`] with caller-owned work arrays (same result for any `scratch`).
 pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning, scratch: &mut SmoothScratch) {
+    let m0: Vec<f64> = (0..front.num_nodes())
+        .map(|i| {
+            if !front.is_active(i) {
+                return 0.0;
+            }
+            let d0 = front.node_dir[i];
+            front.node_faces.row(i).iter().map(|&f| dot(d0, geo.face_normal[f as usize])).fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    smooth_directions_prepared(front, geo, t, scratch, &m0);
+}
+
+/// [`smooth_directions_with`] given, per active node `i`, `min_dot[i]` = the smallest
+/// `front.node_dir[i] · n_f` over its faces `f` in `node_faces` order (as
+/// [`crate::directions::min_dot`] folds it; the layer loop has it from the direction pass).
+pub fn smooth_directions_prepared(
+    front: &mut Front,
+    geo: &FrontGeometry,
+    t: &LayerTuning,
+    scratch: &mut SmoothScratch,
+    min_dot: &[f64],
+) {
     let nn = front.num_nodes();
     let w = t.direction_smoothing_weight;
     if t.direction_smoothing_iters == 0 || w == 0.0 {
@@ -80,6 +102,7 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
         smoothable,
         terms,
         term_start,
+        uniform,
         d_nb,
         changed_list,
         in_work,
@@ -91,6 +114,7 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
     // (or keep the initial tilt when that is larger): pure Laplacian smoothing has no anchor
     // and would otherwise drift directions to the edge of visibility where few anchors exist.
     let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
+    let asin_cap = sin_cap.clamp(-1.0, 1.0).asin();
     floor.clear();
     floor.resize(nn, sin_margin);
     // cos of the angular slack of the initial direction: any direction that close to it is
@@ -101,16 +125,16 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
     init.extend_from_slice(&front.node_dir);
     for i in 0..nn {
         if front.is_active(i) {
-            let d0 = front.node_dir[i];
-            let m0 = front
-                .node_faces
-                .row(i)
-                .iter()
-                .map(|&f| dot(d0, geo.face_normal[f as usize]))
-                .fold(f64::INFINITY, f64::min);
-            floor[i] = sin_margin.max(sin_cap.min(m0));
-            let slack = m0.clamp(-1.0, 1.0).asin() - floor[i].clamp(-1.0, 1.0).asin();
-            cos_slack[i] = if slack > 0.0 { slack.cos() } else { 2.0 };
+            let m0 = min_dot[i];
+            let fl = sin_margin.max(sin_cap.min(m0));
+            floor[i] = fl;
+            // asin is monotone: no slack unless m0 > floor, and then the floor is one of the
+            // two constants, whose asin is computed once
+            if m0 > fl {
+                let a_fl = if fl == sin_cap { asin_cap } else { fl.clamp(-1.0, 1.0).asin() };
+                let slack = m0.clamp(-1.0, 1.0).asin() - a_fl;
+                cos_slack[i] = if slack > 0.0 { slack.cos() } else { 2.0 };
+            }
         }
     }
     // After GLOBAL_ITERS iterations only the nodes within CONCAVE_RINGS rings of a strongly
@@ -140,9 +164,12 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
     }
     // Per-layer weights (0 for stopped neighbours), normalised per row: per node its terms
     // (neighbour, weight) with a non-zero weight, in neighbour order:
-    // `terms[term_start[i]..term_start[i + 1]]`.
+    // `terms[term_start[i]..term_start[i + 1]]`, or for a row of equal weights over all of
+    // `node_nbrs` (the usual flat node) just that weight, `uniform[i]`.
     smoothable.clear();
     smoothable.resize(nn, false);
+    uniform.clear();
+    uniform.resize(nn, 0.0);
     terms.clear();
     term_start.clear();
     for i in 0..nn {
@@ -157,16 +184,27 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
             NodeClass::Concave => -t.direction_smoothing_exponent,
             _ => 0.0,
         };
-        // the distances to the neighbours, computed once per node; with e = 0 only whether
-        // their mean is NaN or 0 matters, which the squared distances tell alike (sqrt keeps
-        // NaN, 0 and +inf, and a sum of non-negative terms is 0 only when each is)
+        if e == 0.0 {
+            // Weights 1, each normalised to w / (active neighbours), and no distances: their
+            // mean is neither NaN nor 0 at an active node (its face normals are non-zero, so
+            // every neighbour, a corner of one of its faces, lies elsewhere; positions are
+            // finite). With every neighbour active the row is `node_nbrs` itself.
+            let cnt = nbrs.iter().filter(|j| front.is_active(j.idx())).count();
+            if cnt > 0 {
+                let s = w / cnt as f64;
+                smoothable[i] = true;
+                if cnt == nbrs.len() && s != 0.0 {
+                    uniform[i] = s;
+                } else if s != 0.0 {
+                    terms.extend(nbrs.iter().filter(|j| front.is_active(j.idx())).map(|j| (j.0, s)));
+                }
+            }
+            continue;
+        }
+        // the distances to the neighbours, computed once per node
         d_nb.clear();
-        let mean_d = if e == 0.0 {
-            nbrs.iter().map(|j| dot(sub(pi, front.node_pos[j.idx()]), sub(pi, front.node_pos[j.idx()]))).sum::<f64>()
-        } else {
-            d_nb.extend(nbrs.iter().map(|j| dist(pi, front.node_pos[j.idx()])));
-            d_nb.iter().sum::<f64>() / nbrs.len().max(1) as f64
-        };
+        d_nb.extend(nbrs.iter().map(|j| dist(pi, front.node_pos[j.idx()])));
+        let mean_d = d_nb.iter().sum::<f64>() / nbrs.len().max(1) as f64;
         if mean_d.is_nan() || mean_d <= 0.0 {
             continue;
         }
@@ -178,18 +216,13 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
             }
             // powf(±2) as products (the default exponent; bit-identical to powf for ±2 is not
             // required, the weights are normalised right after)
-            let wij = if e == 0.0 {
-                1.0
+            let kk = (d_nb[k] / mean_d).max(1e-6);
+            let wij = if e == 2.0 {
+                kk * kk
+            } else if e == -2.0 {
+                1.0 / (kk * kk)
             } else {
-                let kk = d_nb[k] / mean_d;
-                let kk = kk.max(1e-6);
-                if e == 2.0 {
-                    kk * kk
-                } else if e == -2.0 {
-                    1.0 / (kk * kk)
-                } else {
-                    kk.powf(e)
-                }
+                kk.powf(e)
             };
             row_w.push((j.0, wij));
             wsum += wij;
@@ -220,8 +253,15 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
     let update = |i: usize, dirs: &[[f64; 3]], fr: &Front| -> ([f64; 3], f64) {
         let old = dirs[i];
         let mut acc = scale(old, 1.0 - w);
-        for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
-            acc = add(acc, scale(dirs[j as usize], wk));
+        let u = uniform[i];
+        if u != 0.0 {
+            for j in fr.node_nbrs.row(i) {
+                acc = add(acc, scale(dirs[j.idx()], u));
+            }
+        } else {
+            for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
+                acc = add(acc, scale(dirs[j as usize], wk));
+            }
         }
         let Some(cand) = normalize(acc) else { return (old, 0.0) };
         if dot(cand, init[i]) >= cos_slack[i]
@@ -243,43 +283,31 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
             }
         }
         // the nodes `update` does not skip: smoothable, and changed or next to a changed node
+        // (marks of the changed nodes' closed neighbourhoods, then in node order: a scan of
+        // the marks when the list is dense, a sort when it is sparse)
         work.clear();
-        if changed_list.len() > nn / DENSE_CHANGED_DIVISOR {
-            // many changed nodes: one pass over the nodes, in node order, each looking for a
-            // changed node among itself and its neighbours (`node_nbrs` is symmetric, so this
-            // is the same set as the neighbourhoods of the changed nodes)
-            for &c in changed_list.iter() {
-                in_work[c as usize] = true;
+        for &c in changed_list.iter() {
+            let c = c as usize;
+            for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
+                if smoothable[j] && !in_work[j] {
+                    in_work[j] = true;
+                    work.push(j as u32);
+                }
             }
-            let is_changed = &*in_work;
-            work.extend((0..nn as u32).filter(|&i| {
-                let i = i as usize;
-                smoothable[i] && (is_changed[i] || front.node_nbrs.row(i).iter().any(|j| is_changed[j.idx()]))
-            }));
-            for &c in changed_list.iter() {
-                in_work[c as usize] = false;
+        }
+        if work.len() > nn / DENSE_WORK_DIVISOR {
+            work.clear();
+            for (i, m) in in_work.iter_mut().enumerate() {
+                if *m {
+                    work.push(i as u32);
+                    *m = false;
+                }
             }
         } else {
-            for &c in changed_list.iter() {
-                let c = c as usize;
-                for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
-                    if smoothable[j] && !in_work[j] {
-                        in_work[j] = true;
-                        work.push(j as u32);
-                    }
-                }
+            for &j in work.iter() {
+                in_work[j as usize] = false;
             }
-            // in node order: a scan of the marks when the list is dense, a sort when it is sparse
-            if work.len() > nn / DENSE_WORK_DIVISOR {
-                work.clear();
-                work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
-                in_work.iter_mut().for_each(|m| *m = false);
-            } else {
-                for &j in work.iter() {
-                    in_work[j as usize] = false;
-                }
-                work.sort_unstable();
-            }
+            work.sort_unstable();
         }
         {
             let (dirs, fr) = (&front.node_dir, &*front);
