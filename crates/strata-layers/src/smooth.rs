@@ -54,6 +54,8 @@ pub struct SmoothScratch {
     changed_list: Vec<u32>,
     in_work: Vec<bool>,
     work: Vec<u32>,
+    /// The smoothable nodes after [`GLOBAL_ITERS`], in node order.
+    cands: Vec<u32>,
     res: Vec<([f64; 3], f64)>,
 }
 
@@ -107,6 +109,7 @@ pub fn smooth_directions_prepared(
         changed_list,
         in_work,
         work,
+        cands,
         res,
     } = scratch;
     let sin_margin = t.visibility_margin_deg.to_radians().sin();
@@ -281,10 +284,13 @@ pub fn smooth_directions_prepared(
             for i in 0..nn {
                 smoothable[i] &= near_concave[i];
             }
+            cands.clear();
+            cands.extend((0..nn as u32).filter(|&i| smoothable[i as usize]));
         }
         // the nodes `update` does not skip: smoothable, and changed or next to a changed node
         // (marks of the changed nodes' closed neighbourhoods, then in node order: a scan of
-        // the marks when the list is dense, a sort when it is sparse)
+        // the marks, or after GLOBAL_ITERS of the candidates' marks, when the list is dense
+        // against them, a sort when it is sparse)
         work.clear();
         for &c in changed_list.iter() {
             let c = c as usize;
@@ -295,11 +301,21 @@ pub fn smooth_directions_prepared(
                 }
             }
         }
-        if work.len() > nn / DENSE_WORK_DIVISOR {
+        if it < GLOBAL_ITERS && work.len() > nn / DENSE_WORK_DIVISOR {
             work.clear();
             for (i, m) in in_work.iter_mut().enumerate() {
                 if *m {
                     work.push(i as u32);
+                    *m = false;
+                }
+            }
+        } else if it >= GLOBAL_ITERS && work.len() > cands.len() / DENSE_WORK_DIVISOR {
+            // later iterations: every work node is one of the candidates, in node order
+            work.clear();
+            for &c in cands.iter() {
+                let m = &mut in_work[c as usize];
+                if *m {
+                    work.push(c);
                     *m = false;
                 }
             }
