@@ -292,34 +292,47 @@ pub fn smooth_directions_prepared(
         // the marks, or after GLOBAL_ITERS of the candidates' marks, when the list is dense
         // against them, a sort when it is sparse)
         work.clear();
-        for &c in changed_list.iter() {
-            let c = c as usize;
-            for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
-                if smoothable[j] && !in_work[j] {
-                    in_work[j] = true;
-                    work.push(j as u32);
+        let scan_len = if it < GLOBAL_ITERS { nn } else { cands.len() };
+        // at most 1 + degree marks per changed node; about 8 on a triangulated surface
+        if changed_list.len().saturating_mul(8) > scan_len / DENSE_WORK_DIVISOR {
+            // dense: mark the closed neighbourhoods without tests, then one scan in node order
+            for &c in changed_list.iter() {
+                let c = c as usize;
+                in_work[c] = true;
+                for j in front.node_nbrs.row(c) {
+                    in_work[j.idx()] = true;
                 }
             }
-        }
-        if it < GLOBAL_ITERS && work.len() > nn / DENSE_WORK_DIVISOR {
-            work.clear();
-            for (i, m) in in_work.iter_mut().enumerate() {
-                if *m {
-                    work.push(i as u32);
-                    *m = false;
+            if it < GLOBAL_ITERS {
+                for (i, m) in in_work.iter_mut().enumerate() {
+                    if *m {
+                        *m = false;
+                        if smoothable[i] {
+                            work.push(i as u32);
+                        }
+                    }
                 }
-            }
-        } else if it >= GLOBAL_ITERS && work.len() > cands.len() / DENSE_WORK_DIVISOR {
-            // later iterations: every work node is one of the candidates, in node order
-            work.clear();
-            for &c in cands.iter() {
-                let m = &mut in_work[c as usize];
-                if *m {
-                    work.push(c);
-                    *m = false;
+            } else {
+                // later iterations: every work node is one of the candidates
+                work.extend(cands.iter().copied().filter(|&c| in_work[c as usize]));
+                for &c in changed_list.iter() {
+                    let c = c as usize;
+                    in_work[c] = false;
+                    for j in front.node_nbrs.row(c) {
+                        in_work[j.idx()] = false;
+                    }
                 }
             }
         } else {
+            for &c in changed_list.iter() {
+                let c = c as usize;
+                for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
+                    if smoothable[j] && !in_work[j] {
+                        in_work[j] = true;
+                        work.push(j as u32);
+                    }
+                }
+            }
             for &j in work.iter() {
                 in_work[j as usize] = false;
             }
