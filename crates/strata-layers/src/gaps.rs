@@ -52,6 +52,9 @@ struct NormalBuckets {
     /// Per tree, the cone tests of [`NormalBuckets::any_facing`] and
     /// [`NormalBuckets::closest_opposing`].
     tests: Vec<(ConeTest, ConeTest)>,
+    /// Per tree, its root box: the first test of each search, made here before the search
+    /// sets up its stack (most cones of a curved body lie far from most nodes).
+    roots: Vec<Aabb>,
 }
 
 /// Margin (on a cosine) of [`ConeTest`]'s shortcut: far above the rounding of `acos`, `cos`
@@ -134,7 +137,9 @@ impl NormalBuckets {
         }
         let opposing = opposing_limit();
         let tests = trees.iter().map(|t| (ConeTest::new(t.3, FACING_LIMIT), ConeTest::new(t.3, opposing))).collect();
-        Self { trees, tests }
+        // a tree of a non-empty bucket has a root
+        let roots = trees.iter().map(|t| t.0.bvh().root_aabb().unwrap_or(Aabb::EMPTY)).collect();
+        Self { trees, tests, roots }
     }
 
     /// True when a face outside `ring` that faces one of the rays (`d·n < 0` for some `d` in
@@ -143,8 +148,9 @@ impl NormalBuckets {
     /// meets `q`. Cones whose every normal has `d·n > 0` for every `d` are skipped.
     fn any_facing(&self, q: &Aabb, ring: &[u32], dirs: &[[f64; 3]], normals: &[[f64; 3]]) -> bool {
         // `acos(d·c) + rho < FACING_LIMIT` for every d: no face of the cone faces a ray
-        for ((tree, ids, c, _), (test, _)) in self.trees.iter().zip(&self.tests) {
-            if dirs.iter().all(|d| test.holds(dot(*d, *c))) {
+        for (((tree, ids, c, _), (test, _)), root) in self.trees.iter().zip(&self.tests).zip(&self.roots) {
+            // the query's own root test, then the cone test
+            if !root.overlaps(q) || dirs.iter().all(|d| test.holds(dot(*d, *c))) {
                 continue;
             }
             let mut found = false;
@@ -173,8 +179,10 @@ impl NormalBuckets {
         // opposing face (d·n > −OPPOSING_COS with room for rounding): `acos(d·c) + rho <
         // opposing_limit()`
         let mut best: Option<(f64, u32, [f64; 3])> = None;
-        for ((tree, ids, c, _), (_, test)) in self.trees.iter().zip(&self.tests) {
-            if test.holds(dot(*d, *c)) {
+        for (((tree, ids, c, _), (_, test)), root) in self.trees.iter().zip(&self.tests).zip(&self.roots) {
+            // the search's own root test (`traverse_nearest` starts at the root when its
+            // squared distance is at most radius²), then the cone test
+            if !(root.distance_squared(x) <= radius * radius) || test.holds(dot(*d, *c)) {
                 continue;
             }
             let opposing = |t: u32| {
