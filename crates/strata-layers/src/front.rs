@@ -281,17 +281,18 @@ impl Front {
         }
         let node_faces =
             Csr::from_pairs(nn, faces.iter().enumerate().flat_map(|(f, t)| t.iter().map(move |n| (n.idx(), f as u32))));
-        let mut nb: Vec<(usize, NodeId)> = Vec::with_capacity(6 * faces.len());
-        for t in &faces {
-            for e in 0..3 {
-                let (a, b) = (t[e], t[(e + 1) % 3]);
-                nb.push((a.idx(), b));
-                nb.push((b.idx(), a));
+        // the neighbours of a node are the other corners of its faces, sorted, each once
+        let mut node_nbrs: Csr<NodeId> = Csr::new();
+        let mut row: Vec<NodeId> = Vec::with_capacity(32);
+        for i in 0..nn {
+            row.clear();
+            for &f in node_faces.row(i) {
+                row.extend(faces[f as usize].iter().copied().filter(|n| n.idx() != i));
             }
+            row.sort_unstable();
+            row.dedup();
+            node_nbrs.push_row(&row);
         }
-        nb.sort_unstable();
-        nb.dedup();
-        let node_nbrs = Csr::from_pairs(nn, nb.iter().copied());
         let node_pos: Vec<[f64; 3]> = node_base.iter().map(|v| surface.points[v.idx()]).collect();
         let node_state = node_base
             .iter()
@@ -324,6 +325,30 @@ impl Front {
 mod tests {
     use super::*;
     use strata_mesh::shapes::{box_surface, icosphere};
+
+    /// The neighbour lists are those of one sort of both directions of every face edge.
+    #[test]
+    fn node_neighbours_are_the_sorted_edge_table() {
+        use strata_mesh::shapes::l_block;
+        for s in [box_surface([0.0; 3], [1.0; 3], 5), icosphere(2), l_block()] {
+            let f = Front::build(&s, &[true], 1e-3).unwrap();
+            let mut nb: Vec<(usize, NodeId)> = Vec::new();
+            for t in &f.faces {
+                for e in 0..3 {
+                    let (a, b) = (t[e], t[(e + 1) % 3]);
+                    nb.push((a.idx(), b));
+                    nb.push((b.idx(), a));
+                }
+            }
+            nb.sort_unstable();
+            nb.dedup();
+            let want = Csr::from_pairs(f.num_nodes(), nb.iter().copied());
+            assert_eq!(f.node_nbrs.num_rows(), want.num_rows());
+            for i in 0..f.num_nodes() {
+                assert_eq!(f.node_nbrs.row(i), want.row(i), "node {i}");
+            }
+        }
+    }
 
     /// The front's adjacency is the one of a plain sort of the edge table: every interior edge
     /// pairs two faces that share it, traversed in opposite senses, both ways.
