@@ -117,7 +117,6 @@ pub fn smooth_directions_prepared(
     // (or keep the initial tilt when that is larger): pure Laplacian smoothing has no anchor
     // and would otherwise drift directions to the edge of visibility where few anchors exist.
     let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
-    let asin_cap = sin_cap.clamp(-1.0, 1.0).asin();
     floor.clear();
     floor.resize(nn, sin_margin);
     // cos of the angular slack of the initial direction: any direction that close to it is
@@ -131,12 +130,11 @@ pub fn smooth_directions_prepared(
             let m0 = min_dot[i];
             let fl = sin_margin.max(sin_cap.min(m0));
             floor[i] = fl;
-            // asin is monotone: no slack unless m0 > floor, and then the floor is one of the
-            // two constants, whose asin is computed once
+            // the slack is asin(m0) − asin(floor), positive only when m0 > floor; its cosine
+            // by cos(a − b) = cos a cos b + sin a sin b, with cos = √(1 − sin²) on [−90°, 90°]
             if m0 > fl {
-                let a_fl = if fl == sin_cap { asin_cap } else { fl.clamp(-1.0, 1.0).asin() };
-                let slack = m0.clamp(-1.0, 1.0).asin() - a_fl;
-                cos_slack[i] = if slack > 0.0 { slack.cos() } else { 2.0 };
+                let (sa, sb) = (m0.clamp(-1.0, 1.0), fl.clamp(-1.0, 1.0));
+                cos_slack[i] = ((1.0 - sa * sa).max(0.0).sqrt() * (1.0 - sb * sb).max(0.0).sqrt() + sa * sb).min(1.0);
             }
         }
     }
