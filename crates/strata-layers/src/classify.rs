@@ -122,6 +122,7 @@ impl FrontGeometry {
             out.flat_min_dot.resize(nn, f64::NEG_INFINITY);
             let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
             let cos_flat = flat_deg_cos(deg);
+            let cos_half = flat_half_cos(deg);
             for i in 0..nn {
                 if !front.is_active(i) {
                     needs_angles[i] = false;
@@ -129,7 +130,8 @@ impl FrontGeometry {
                 }
                 normals.clear();
                 normals.extend(front.node_faces.row(i).iter().map(|&f| out.face_normal[f as usize]));
-                let flat = is_flat_cos(&normals, cos_flat);
+                // all within the half angle of the first normal: flat without the pairs
+                let flat = normals.iter().all(|n| dot(normals[0], *n) > cos_half) || is_flat_cos(&normals, cos_flat);
                 out.flat[i] = flat;
                 needs_angles[i] = !flat;
                 if flat {
@@ -195,6 +197,22 @@ fn flat_deg_cos(flat_deg: f64) -> f64 {
     flat_deg.to_radians().cos()
 }
 
+/// Shrink of the half flat angle in [`flat_half_cos`], relative.
+const FLAT_HALF_SHRINK: f64 = 1e-3;
+
+/// Cosine of a bit less than half the flat angle: normals all closer than that to one of
+/// them are pairwise closer than `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds,
+/// the margin (`sin(flat)·flat·1e-3` on the cosine, 7.6e-6 at 5°) far above the rounding of
+/// the dot products. `2.0` (never passes) for a flat angle below 0.1° or above 90°.
+#[inline]
+fn flat_half_cos(flat_deg: f64) -> f64 {
+    if (0.1..=90.0).contains(&flat_deg) {
+        (0.5 * flat_deg * (1.0 - FLAT_HALF_SHRINK)).to_radians().cos()
+    } else {
+        2.0
+    }
+}
+
 /// [`is_flat`] with the cosine of the flat angle given.
 #[inline]
 fn is_flat_cos(normals: &[[f64; 3]], c: f64) -> bool {
@@ -255,6 +273,47 @@ mod tests {
         assert_eq!(classify(&[z, x], 225.0, 180.0, 270.0, &t), NodeClass::Convex);
         assert_eq!(classify(&[z, x], 135.0, 90.0, 180.0, &t), NodeClass::Concave);
         assert_eq!(classify(&[z, x], 180.0, 90.0, 270.0, &t), NodeClass::Saddle);
+    }
+
+    /// The half-angle shortcut of the layer pass only says "flat" where the pairwise test does:
+    /// random normal sets spread around the flat angle, many of them right at its edge.
+    #[test]
+    fn flat_half_angle_shortcut_implies_flat() {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut fast, mut flat) = (0, 0);
+        for deg in [5.0, 0.5, 30.0] {
+            let (c, ch) = (flat_deg_cos(deg), flat_half_cos(deg));
+            for _ in 0..20_000 {
+                let k = 2 + (rnd() * 8.0) as usize;
+                let spread = (deg * (0.3 + 0.4 * rnd())).to_radians();
+                let axis = strata_mesh::geom::normalize([rnd() - 0.5, rnd() - 0.5, rnd() - 0.5]).unwrap();
+                let normals: Vec<[f64; 3]> = (0..k)
+                    .map(|_| {
+                        let p = [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5];
+                        let t = strata_mesh::geom::normalize(cross(axis, p)).unwrap();
+                        let a = spread * rnd();
+                        strata_mesh::geom::normalize(strata_mesh::geom::add(
+                            strata_mesh::geom::scale(axis, a.cos()),
+                            strata_mesh::geom::scale(t, a.sin()),
+                        ))
+                        .unwrap()
+                    })
+                    .collect();
+                let f = is_flat_cos(&normals, c);
+                flat += f as usize;
+                if normals.iter().all(|n| dot(normals[0], *n) > ch) {
+                    fast += 1;
+                    assert!(f, "{deg} {normals:?}");
+                }
+            }
+        }
+        assert!(fast > 5_000 && flat > fast, "{fast} {flat}");
     }
 
     #[test]
