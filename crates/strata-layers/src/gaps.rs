@@ -182,7 +182,8 @@ impl NormalBuckets {
         for (((tree, ids, c, _), (_, test)), root) in self.trees.iter().zip(&self.tests).zip(&self.roots) {
             // the search's own root test (`traverse_nearest` starts at the root when its
             // squared distance is at most radius²), then the cone test
-            if !(root.distance_squared(x) <= radius * radius) || test.holds(dot(*d, *c)) {
+            let reached = root.distance_squared(x) <= radius * radius; // false for NaN
+            if !reached || test.holds(dot(*d, *c)) {
                 continue;
             }
             let opposing = |t: u32| {
