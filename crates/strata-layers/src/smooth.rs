@@ -340,7 +340,13 @@ pub fn smooth_directions_prepared(
             let (dirs, fr) = (&front.node_dir, &*front);
             // Jacobi: each node reads only the previous iterate, so the parallel sweep is
             // deterministic (no reduction order enters the result).
-            work.par_iter().with_min_len(min_chunk).map(|&i| update(i as usize, dirs, fr)).collect_into_vec(res);
+            if work.len() < 2 * min_chunk || rayon::current_num_threads() == 1 {
+                // one chunk anyway: the same values without the parallel plumbing
+                res.clear();
+                res.extend(work.iter().map(|&i| update(i as usize, dirs, fr)));
+            } else {
+                work.par_iter().with_min_len(min_chunk).map(|&i| update(i as usize, dirs, fr)).collect_into_vec(res);
+            }
         }
         changed_list.clear();
         let mut done = true;
