@@ -30,6 +30,15 @@ pub struct FrontGeometry {
     /// Per node: active and flat ([`is_flat`] of its face normals with the flat angle given
     /// to [`FrontGeometry::compute_for_layer`]; all `false` after [`FrontGeometry::compute`]).
     pub flat: Vec<bool>,
+    /// Per active flat node after [`FrontGeometry::compute_for_layer`]: the normalised mean of
+    /// its face normals (in `node_faces` order, as [`crate::directions::mean_normal`] sums
+    /// them), the direction [`crate::directions::marching_direction`] gives a flat node.
+    /// Unset (stale) at the other nodes.
+    pub flat_dir: Vec<[f64; 3]>,
+    /// Per active flat node: [`crate::directions::min_dot`] of [`FrontGeometry::flat_dir`]
+    /// with its face normals, or `-inf` when the mean is undefined (what
+    /// `mean_normal` rejects) or a face normal is zero (degenerate face). Unset elsewhere.
+    pub flat_min_dot: Vec<f64>,
     /// Work arrays of the per-layer computation, kept across layers (no per-layer allocation).
     needs_angles: Vec<bool>,
     count: Vec<u32>,
@@ -109,8 +118,11 @@ impl FrontGeometry {
         needs_angles.clear();
         needs_angles.resize(nn, true);
         if let Some(deg) = flat_deg {
+            out.flat_dir.resize(nn, [0.0; 3]);
+            out.flat_min_dot.resize(nn, f64::NEG_INFINITY);
             let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
             let cos_flat = flat_deg_cos(deg);
+            let cos_half = flat_half_cos(deg);
             for i in 0..nn {
                 if !front.is_active(i) {
                     needs_angles[i] = false;
@@ -118,8 +130,19 @@ impl FrontGeometry {
                 }
                 normals.clear();
                 normals.extend(front.node_faces.row(i).iter().map(|&f| out.face_normal[f as usize]));
-                out.flat[i] = is_flat_cos(&normals, cos_flat);
-                needs_angles[i] = !out.flat[i];
+                // all within the half angle of the first normal: flat without the pairs
+                let flat = normals.iter().all(|n| dot(normals[0], *n) > cos_half) || is_flat_cos(&normals, cos_flat);
+                out.flat[i] = flat;
+                needs_angles[i] = !flat;
+                if flat {
+                    // the flat direction while the normals are at hand (one gather per node)
+                    let (d, m) = match crate::directions::mean_normal(&normals) {
+                        Some(d) if !normals.contains(&[0.0; 3]) => (d, crate::directions::min_dot(d, &normals)),
+                        _ => ([0.0; 3], f64::NEG_INFINITY),
+                    };
+                    out.flat_dir[i] = d;
+                    out.flat_min_dot[i] = m;
+                }
             }
         }
         let mut count = std::mem::take(&mut out.count);
@@ -172,6 +195,22 @@ pub fn is_flat(normals: &[[f64; 3]], flat_deg: f64) -> bool {
 #[inline]
 fn flat_deg_cos(flat_deg: f64) -> f64 {
     flat_deg.to_radians().cos()
+}
+
+/// Shrink of the half flat angle in [`flat_half_cos`], relative.
+const FLAT_HALF_SHRINK: f64 = 1e-3;
+
+/// Cosine of a bit less than half the flat angle: normals all closer than that to one of
+/// them are pairwise closer than `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds,
+/// the margin (`sin(flat)·flat·1e-3` on the cosine, 7.6e-6 at 5°) far above the rounding of
+/// the dot products. `2.0` (never passes) for a flat angle below 0.1° or above 90°.
+#[inline]
+fn flat_half_cos(flat_deg: f64) -> f64 {
+    if (0.1..=90.0).contains(&flat_deg) {
+        (0.5 * flat_deg * (1.0 - FLAT_HALF_SHRINK)).to_radians().cos()
+    } else {
+        2.0
+    }
 }
 
 /// [`is_flat`] with the cosine of the flat angle given.
@@ -234,6 +273,47 @@ mod tests {
         assert_eq!(classify(&[z, x], 225.0, 180.0, 270.0, &t), NodeClass::Convex);
         assert_eq!(classify(&[z, x], 135.0, 90.0, 180.0, &t), NodeClass::Concave);
         assert_eq!(classify(&[z, x], 180.0, 90.0, 270.0, &t), NodeClass::Saddle);
+    }
+
+    /// The half-angle shortcut of the layer pass only says "flat" where the pairwise test does:
+    /// random normal sets spread around the flat angle, many of them right at its edge.
+    #[test]
+    fn flat_half_angle_shortcut_implies_flat() {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut fast, mut flat) = (0, 0);
+        for deg in [5.0, 0.5, 30.0] {
+            let (c, ch) = (flat_deg_cos(deg), flat_half_cos(deg));
+            for _ in 0..20_000 {
+                let k = 2 + (rnd() * 8.0) as usize;
+                let spread = (deg * (0.3 + 0.4 * rnd())).to_radians();
+                let axis = strata_mesh::geom::normalize([rnd() - 0.5, rnd() - 0.5, rnd() - 0.5]).unwrap();
+                let normals: Vec<[f64; 3]> = (0..k)
+                    .map(|_| {
+                        let p = [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5];
+                        let t = strata_mesh::geom::normalize(cross(axis, p)).unwrap();
+                        let a = spread * rnd();
+                        strata_mesh::geom::normalize(strata_mesh::geom::add(
+                            strata_mesh::geom::scale(axis, a.cos()),
+                            strata_mesh::geom::scale(t, a.sin()),
+                        ))
+                        .unwrap()
+                    })
+                    .collect();
+                let f = is_flat_cos(&normals, c);
+                flat += f as usize;
+                if normals.iter().all(|n| dot(normals[0], *n) > ch) {
+                    fast += 1;
+                    assert!(f, "{deg} {normals:?}");
+                }
+            }
+        }
+        assert!(fast > 5_000 && flat > fast, "{fast} {flat}");
     }
 
     #[test]

@@ -11,7 +11,7 @@
 //! iteration costs one weighted sum and one visibility test per node.
 
 use rayon::prelude::*;
-use strata_mesh::geom::{add, dist, dot, normalize, scale, sub};
+use strata_mesh::geom::{add, dist, dot, normalize, scale};
 
 use crate::classify::FrontGeometry;
 use crate::front::{Front, NodeClass};
@@ -30,9 +30,6 @@ pub const CONCAVE_RINGS: usize = 10;
 /// the log-α smoothing of the distances, with few and mostly dense lists, uses
 /// [`crate::distances::DENSE_STEP_WORK_DIVISOR`].
 pub const DENSE_WORK_DIVISOR: usize = 8;
-/// With more than `1 / DENSE_CHANGED_DIVISOR` of the nodes changed, the next work list is
-/// found by one pass over the nodes instead of from the neighbourhoods of the changed ones.
-pub const DENSE_CHANGED_DIVISOR: usize = 8;
 /// A node with an incident fluid angle below this (degrees) is strongly concave.
 pub const STRONG_CONCAVE_DEG: f64 = 150.0;
 
@@ -50,10 +47,15 @@ pub struct SmoothScratch {
     smoothable: Vec<bool>,
     terms: Vec<(u32, f64)>,
     term_start: Vec<u32>,
+    /// Per node: the common weight of a row of all `node_nbrs` (weights 1, all active), or 0
+    /// when the row is `terms`.
+    uniform: Vec<f64>,
     d_nb: Vec<f64>,
     changed_list: Vec<u32>,
     in_work: Vec<bool>,
     work: Vec<u32>,
+    /// The smoothable nodes after [`GLOBAL_ITERS`], in node order.
+    cands: Vec<u32>,
     res: Vec<([f64; 3], f64)>,
 }
 
@@ -64,6 +66,28 @@ pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning
 
 /// [`smooth_directions`] with caller-owned work arrays (same result for any `scratch`).
 pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning, scratch: &mut SmoothScratch) {
+    let m0: Vec<f64> = (0..front.num_nodes())
+        .map(|i| {
+            if !front.is_active(i) {
+                return 0.0;
+            }
+            let d0 = front.node_dir[i];
+            front.node_faces.row(i).iter().map(|&f| dot(d0, geo.face_normal[f as usize])).fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    smooth_directions_prepared(front, geo, t, scratch, &m0);
+}
+
+/// [`smooth_directions_with`] given, per active node `i`, `min_dot[i]` = the smallest
+/// `front.node_dir[i] · n_f` over its faces `f` in `node_faces` order (as
+/// [`crate::directions::min_dot`] folds it; the layer loop has it from the direction pass).
+pub fn smooth_directions_prepared(
+    front: &mut Front,
+    geo: &FrontGeometry,
+    t: &LayerTuning,
+    scratch: &mut SmoothScratch,
+    min_dot: &[f64],
+) {
     let nn = front.num_nodes();
     let w = t.direction_smoothing_weight;
     if t.direction_smoothing_iters == 0 || w == 0.0 {
@@ -80,10 +104,12 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
         smoothable,
         terms,
         term_start,
+        uniform,
         d_nb,
         changed_list,
         in_work,
         work,
+        cands,
         res,
     } = scratch;
     let sin_margin = t.visibility_margin_deg.to_radians().sin();
@@ -101,16 +127,15 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
     init.extend_from_slice(&front.node_dir);
     for i in 0..nn {
         if front.is_active(i) {
-            let d0 = front.node_dir[i];
-            let m0 = front
-                .node_faces
-                .row(i)
-                .iter()
-                .map(|&f| dot(d0, geo.face_normal[f as usize]))
-                .fold(f64::INFINITY, f64::min);
-            floor[i] = sin_margin.max(sin_cap.min(m0));
-            let slack = m0.clamp(-1.0, 1.0).asin() - floor[i].clamp(-1.0, 1.0).asin();
-            cos_slack[i] = if slack > 0.0 { slack.cos() } else { 2.0 };
+            let m0 = min_dot[i];
+            let fl = sin_margin.max(sin_cap.min(m0));
+            floor[i] = fl;
+            // the slack is asin(m0) − asin(floor), positive only when m0 > floor; its cosine
+            // by cos(a − b) = cos a cos b + sin a sin b, with cos = √(1 − sin²) on [−90°, 90°]
+            if m0 > fl {
+                let (sa, sb) = (m0.clamp(-1.0, 1.0), fl.clamp(-1.0, 1.0));
+                cos_slack[i] = ((1.0 - sa * sa).max(0.0).sqrt() * (1.0 - sb * sb).max(0.0).sqrt() + sa * sb).min(1.0);
+            }
         }
     }
     // After GLOBAL_ITERS iterations only the nodes within CONCAVE_RINGS rings of a strongly
@@ -140,9 +165,12 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
     }
     // Per-layer weights (0 for stopped neighbours), normalised per row: per node its terms
     // (neighbour, weight) with a non-zero weight, in neighbour order:
-    // `terms[term_start[i]..term_start[i + 1]]`.
+    // `terms[term_start[i]..term_start[i + 1]]`, or for a row of equal weights over all of
+    // `node_nbrs` (the usual flat node) just that weight, `uniform[i]`.
     smoothable.clear();
     smoothable.resize(nn, false);
+    uniform.clear();
+    uniform.resize(nn, 0.0);
     terms.clear();
     term_start.clear();
     for i in 0..nn {
@@ -157,16 +185,27 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
             NodeClass::Concave => -t.direction_smoothing_exponent,
             _ => 0.0,
         };
-        // the distances to the neighbours, computed once per node; with e = 0 only whether
-        // their mean is NaN or 0 matters, which the squared distances tell alike (sqrt keeps
-        // NaN, 0 and +inf, and a sum of non-negative terms is 0 only when each is)
+        if e == 0.0 {
+            // Weights 1, each normalised to w / (active neighbours), and no distances: their
+            // mean is neither NaN nor 0 at an active node (its face normals are non-zero, so
+            // every neighbour, a corner of one of its faces, lies elsewhere; positions are
+            // finite). With every neighbour active the row is `node_nbrs` itself.
+            let cnt = nbrs.iter().filter(|j| front.is_active(j.idx())).count();
+            if cnt > 0 {
+                let s = w / cnt as f64;
+                smoothable[i] = true;
+                if cnt == nbrs.len() && s != 0.0 {
+                    uniform[i] = s;
+                } else if s != 0.0 {
+                    terms.extend(nbrs.iter().filter(|j| front.is_active(j.idx())).map(|j| (j.0, s)));
+                }
+            }
+            continue;
+        }
+        // the distances to the neighbours, computed once per node
         d_nb.clear();
-        let mean_d = if e == 0.0 {
-            nbrs.iter().map(|j| dot(sub(pi, front.node_pos[j.idx()]), sub(pi, front.node_pos[j.idx()]))).sum::<f64>()
-        } else {
-            d_nb.extend(nbrs.iter().map(|j| dist(pi, front.node_pos[j.idx()])));
-            d_nb.iter().sum::<f64>() / nbrs.len().max(1) as f64
-        };
+        d_nb.extend(nbrs.iter().map(|j| dist(pi, front.node_pos[j.idx()])));
+        let mean_d = d_nb.iter().sum::<f64>() / nbrs.len().max(1) as f64;
         if mean_d.is_nan() || mean_d <= 0.0 {
             continue;
         }
@@ -178,18 +217,13 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
             }
             // powf(±2) as products (the default exponent; bit-identical to powf for ±2 is not
             // required, the weights are normalised right after)
-            let wij = if e == 0.0 {
-                1.0
+            let kk = (d_nb[k] / mean_d).max(1e-6);
+            let wij = if e == 2.0 {
+                kk * kk
+            } else if e == -2.0 {
+                1.0 / (kk * kk)
             } else {
-                let kk = d_nb[k] / mean_d;
-                let kk = kk.max(1e-6);
-                if e == 2.0 {
-                    kk * kk
-                } else if e == -2.0 {
-                    1.0 / (kk * kk)
-                } else {
-                    kk.powf(e)
-                }
+                kk.powf(e)
             };
             row_w.push((j.0, wij));
             wsum += wij;
@@ -220,8 +254,15 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
     let update = |i: usize, dirs: &[[f64; 3]], fr: &Front| -> ([f64; 3], f64) {
         let old = dirs[i];
         let mut acc = scale(old, 1.0 - w);
-        for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
-            acc = add(acc, scale(dirs[j as usize], wk));
+        let u = uniform[i];
+        if u != 0.0 {
+            for j in fr.node_nbrs.row(i) {
+                acc = add(acc, scale(dirs[j.idx()], u));
+            }
+        } else {
+            for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
+                acc = add(acc, scale(dirs[j as usize], wk));
+            }
         }
         let Some(cand) = normalize(acc) else { return (old, 0.0) };
         if dot(cand, init[i]) >= cos_slack[i]
@@ -241,23 +282,44 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
             for i in 0..nn {
                 smoothable[i] &= near_concave[i];
             }
+            cands.clear();
+            cands.extend((0..nn as u32).filter(|&i| smoothable[i as usize]));
         }
         // the nodes `update` does not skip: smoothable, and changed or next to a changed node
+        // (marks of the changed nodes' closed neighbourhoods, then in node order: a scan of
+        // the marks, or after GLOBAL_ITERS of the candidates' marks, when the list is dense
+        // against them, a sort when it is sparse)
         work.clear();
-        if changed_list.len() > nn / DENSE_CHANGED_DIVISOR {
-            // many changed nodes: one pass over the nodes, in node order, each looking for a
-            // changed node among itself and its neighbours (`node_nbrs` is symmetric, so this
-            // is the same set as the neighbourhoods of the changed nodes)
+        let scan_len = if it < GLOBAL_ITERS { nn } else { cands.len() };
+        // at most 1 + degree marks per changed node; about 8 on a triangulated surface
+        if changed_list.len().saturating_mul(8) > scan_len / DENSE_WORK_DIVISOR {
+            // dense: mark the closed neighbourhoods without tests, then one scan in node order
             for &c in changed_list.iter() {
-                in_work[c as usize] = true;
+                let c = c as usize;
+                in_work[c] = true;
+                for j in front.node_nbrs.row(c) {
+                    in_work[j.idx()] = true;
+                }
             }
-            let is_changed = &*in_work;
-            work.extend((0..nn as u32).filter(|&i| {
-                let i = i as usize;
-                smoothable[i] && (is_changed[i] || front.node_nbrs.row(i).iter().any(|j| is_changed[j.idx()]))
-            }));
-            for &c in changed_list.iter() {
-                in_work[c as usize] = false;
+            if it < GLOBAL_ITERS {
+                for (i, m) in in_work.iter_mut().enumerate() {
+                    if *m {
+                        *m = false;
+                        if smoothable[i] {
+                            work.push(i as u32);
+                        }
+                    }
+                }
+            } else {
+                // later iterations: every work node is one of the candidates
+                work.extend(cands.iter().copied().filter(|&c| in_work[c as usize]));
+                for &c in changed_list.iter() {
+                    let c = c as usize;
+                    in_work[c] = false;
+                    for j in front.node_nbrs.row(c) {
+                        in_work[j.idx()] = false;
+                    }
+                }
             }
         } else {
             for &c in changed_list.iter() {
@@ -269,23 +331,22 @@ pub fn smooth_directions_with(front: &mut Front, geo: &FrontGeometry, t: &LayerT
                     }
                 }
             }
-            // in node order: a scan of the marks when the list is dense, a sort when it is sparse
-            if work.len() > nn / DENSE_WORK_DIVISOR {
-                work.clear();
-                work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
-                in_work.iter_mut().for_each(|m| *m = false);
-            } else {
-                for &j in work.iter() {
-                    in_work[j as usize] = false;
-                }
-                work.sort_unstable();
+            for &j in work.iter() {
+                in_work[j as usize] = false;
             }
+            work.sort_unstable();
         }
         {
             let (dirs, fr) = (&front.node_dir, &*front);
             // Jacobi: each node reads only the previous iterate, so the parallel sweep is
             // deterministic (no reduction order enters the result).
-            work.par_iter().with_min_len(min_chunk).map(|&i| update(i as usize, dirs, fr)).collect_into_vec(res);
+            if work.len() < 2 * min_chunk || rayon::current_num_threads() == 1 {
+                // one chunk anyway: the same values without the parallel plumbing
+                res.clear();
+                res.extend(work.iter().map(|&i| update(i as usize, dirs, fr)));
+            } else {
+                work.par_iter().with_min_len(min_chunk).map(|&i| update(i as usize, dirs, fr)).collect_into_vec(res);
+            }
         }
         changed_list.clear();
         let mut done = true;
