@@ -311,6 +311,12 @@ pub fn tet_dihedral_min_max(p: &[[f64; 3]; 4]) -> (f64, f64) {
             }
         }
     }
+    dihedral_range(&nrm)
+}
+
+/// `(min, max)` dihedral angle in degrees from the four outward unit face normals of a tet
+/// (faces of [`crate::cell::TET`]): the edge between faces a and b has `180° − acos(n_a·n_b)`.
+fn dihedral_range(nrm: &[[f64; 3]; 4]) -> (f64, f64) {
     let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
     for e in crate::cell::TET.edges.iter() {
         let mut others = (0..4).filter(|v| *v != e[0] && *v != e[1]);
@@ -496,15 +502,7 @@ fn tet_dihedrals(e: &CellEdges<6>, p: &[[f64; 3]; 4]) -> (f64, f64) {
             None => return tet_dihedral_min_max(p),
         }
     }
-    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
-    for ed in crate::cell::TET.edges.iter() {
-        let mut others = (0..4).filter(|v| *v != ed[0] && *v != ed[1]);
-        let (fa, fb) = (others.next().unwrap_or(0), others.next().unwrap_or(0));
-        let d = dot(nrm[fa], nrm[fb]).clamp(-1.0, 1.0);
-        dmin = dmin.min(d);
-        dmax = dmax.max(d);
-    }
-    (180.0 - dmin.acos().to_degrees(), 180.0 - dmax.acos().to_degrees())
+    dihedral_range(&nrm)
 }
 
 /// All measures of one cell.
