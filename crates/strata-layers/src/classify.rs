@@ -279,13 +279,7 @@ mod tests {
     /// random normal sets spread around the flat angle, many of them right at its edge.
     #[test]
     fn flat_half_angle_shortcut_implies_flat() {
-        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = crate::test_rng::xorshift(0x9e37_79b9_7f4a_7c15);
         let (mut fast, mut flat) = (0, 0);
         for deg in [5.0, 0.5, 30.0] {
             let (c, ch) = (flat_deg_cos(deg), flat_half_cos(deg));

@@ -395,13 +395,8 @@ mod tests {
     /// equal, nearly equal and out-of-range dot products and several allowances.
     #[test]
     fn warm_start_shortcut_is_the_angle_test() {
-        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.2 - 1.1
-        };
+        let mut u = crate::test_rng::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut rnd = || u() * 2.2 - 1.1;
         for _ in 0..200_000 {
             let a = rnd();
             let b = match (a * 1e6) as i64 % 4 {

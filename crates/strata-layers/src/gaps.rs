@@ -333,13 +333,7 @@ mod tests {
     /// random cosines, cosines right at the threshold and its neighbours, and several cones.
     #[test]
     fn cone_test_is_the_acos_test() {
-        let mut x: u64 = 0x853c_49e6_748f_ea9b;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = crate::test_rng::xorshift(0x853c_49e6_748f_ea9b);
         let mut shortcut = 0;
         for limit in [FACING_LIMIT, opposing_limit()] {
             for k in 0..400 {

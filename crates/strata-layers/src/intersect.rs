@@ -872,13 +872,7 @@ mod tests {
 
     /// Uniform numbers in [0, 1) from an xorshift generator seeded by `seed`.
     fn xorshift(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        }
+        crate::test_rng::xorshift(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
     }
 
     /// Per node the outcome of a check in [`brute_force`]'s coding: 2 intersection, 1

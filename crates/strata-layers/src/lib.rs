@@ -271,3 +271,16 @@ pub fn generate_layers_with_limits(
         params_used: rp,
     })
 }
+
+/// Test helper: uniform numbers in [0, 1) from the xorshift64 generator with non-zero state `x`.
+#[cfg(test)]
+pub(crate) mod test_rng {
+    pub(crate) fn xorshift(mut x: u64) -> impl FnMut() -> f64 {
+        move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+}

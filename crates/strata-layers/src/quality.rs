@@ -167,13 +167,8 @@ mod tests {
     /// degenerate (exactly coplanar, coincident) and nearly flat prisms.
     #[test]
     fn written_out_prism_test_is_the_table_test() {
-        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut u = crate::test_rng::xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = || u() - 0.5;
         let (mut valid, mut invalid) = (0, 0);
         for k in 0..20_000 {
             let h = [0.3, 1e-3, 1e-12, 0.0, -0.01][k % 5];

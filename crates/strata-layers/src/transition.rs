@@ -294,13 +294,7 @@ mod tests {
     /// whose full check stops a node.
     #[test]
     fn certified_check_decides_as_the_full_check() {
-        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = crate::test_rng::xorshift(0x2545_f491_4f6c_dd1d);
         let (mut certified, mut stops, mut near) = (0, 0, 0);
         for case in 0..60_000 {
             let qs: f64 = [0.1, 0.1, 0.0, 0.5, 1.0, 0.3][case % 6];

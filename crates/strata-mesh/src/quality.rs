@@ -955,6 +955,16 @@ mod tests {
         ]
     }
 
+    /// Uniform numbers in [0, 1) from the xorshift64 generator with non-zero state `x`.
+    fn xorshift(mut x: u64) -> impl FnMut() -> f64 {
+        move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// The reference: skewness face by face, one normalisation per corner.
     fn skewness_face_by_face(kind: CellKind, p: &[[f64; 3]]) -> f64 {
         let mut s: f64 = 0.0;
@@ -971,13 +981,7 @@ mod tests {
 
     #[test]
     fn grouped_skewness_and_two_acos_dihedrals_equal_the_per_face_values_bit_for_bit() {
-        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = xorshift(0x9E37_79B9_7F4A_7C15);
         let kinds = [CellKind::Tet, CellKind::Pyramid, CellKind::Prism, CellKind::Hex];
         let refs: [Vec<[f64; 3]>; 4] =
             [regular_tet().to_vec(), pyramid().to_vec(), right_prism(0.3).to_vec(), cube().to_vec()];
@@ -1012,13 +1016,7 @@ mod tests {
     /// faces, coincident top and bottom).
     #[test]
     fn fused_cell_measures_equal_the_separate_ones_bit_for_bit() {
-        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = xorshift(0x2545_F491_4F6C_DD1D);
         let bits = |q: CellQuality| {
             (
                 q.scaled_jacobian.to_bits(),
