@@ -633,10 +633,7 @@ fn equal_size_row(
         return None;
     }
     let label = format!(" + .mtr {EQUAL_MARK} = {c:.3} (strata's sizes scaled to strata's tet count)");
-    let row = run_tetgen_fill(dir, smesh, "-pq1.414mY", &label, input, expected, o);
-    // the sized row's `.mtr` is rewritten for later runs of this case
-    let _ = write(1.0);
-    Some(row)
+    Some(run_tetgen_fill(dir, smesh, "-pq1.414mY", &label, input, expected, o))
 }
 
 fn bench_fill(cases: &[(String, PathBuf)], o: &Opts) -> Result<(String, Value), String> {
