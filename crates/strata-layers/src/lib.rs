@@ -212,7 +212,7 @@ pub fn generate_layers_with_limits(
         return Err(LayerError::WallMaskLength { expected: surface.patches.len(), got: walls.len() });
     }
     let rp = params.resolve(surface, walls)?;
-    let mut front = Front::build(surface, walls, rp.first_height)?;
+    let mut front = build_front_in_locality_order(surface, walls, rp.first_height)?;
     let mut mesh =
         VolumeMesh { points: surface.points.clone(), patches: surface.patches.clone(), ..Default::default() };
     for (t, p) in surface.tris.iter().zip(&surface.tri_patch) {
@@ -272,6 +272,73 @@ pub fn generate_layers_with_limits(
     })
 }
 
+/// [`Front::build`] with the nodes and faces numbered along a Morton curve: the wall
+/// triangles are given to it sorted by the Morton code (10 bits per axis, in the bounding box
+/// of the points) of their centroids, ties by index, so that a face's corners and a node's
+/// neighbours and faces sit close together in memory whatever the order of the input (an STL
+/// file's triangles are often scattered: on ONERA M6 fine the median index distance of the
+/// two ends of an edge is 1,798 nodes in input order and 4 in this one). `face_src` names the
+/// input triangles. Errors are those of [`Front::build`] on the input order, so they name the
+/// input's elements.
+fn build_front_in_locality_order(surface: &SurfaceMesh, walls: &[bool], h0: f64) -> Result<Front, LayerError> {
+    let np = surface.points.len();
+    let well_formed = surface.tri_patch.len() == surface.tris.len()
+        && surface
+            .tris
+            .iter()
+            .zip(&surface.tri_patch)
+            .all(|(t, p)| t.iter().all(|v| v.idx() < np) && p.idx() < walls.len())
+        && surface.points.iter().flatten().all(|c| c.is_finite());
+    if !well_formed {
+        return Front::build(surface, walls, h0);
+    }
+    let bb = strata_spatial::Aabb::from_points(&surface.points);
+    let spread = |v: u32| -> u64 {
+        let mut x = v as u64 & 0x3ff;
+        x = (x | (x << 16)) & 0x0300_00ff;
+        x = (x | (x << 8)) & 0x0300_f00f;
+        x = (x | (x << 4)) & 0x030c_30c3;
+        (x | (x << 2)) & 0x0924_9249
+    };
+    let code = |t: &[strata_mesh::VertexId; 3]| -> u64 {
+        let mut c = 0;
+        for k in 0..3 {
+            let m =
+                (surface.points[t[0].idx()][k] + surface.points[t[1].idx()][k] + surface.points[t[2].idx()][k]) / 3.0;
+            let ext = bb.max[k] - bb.min[k];
+            let q = if ext > 0.0 { ((m - bb.min[k]) / ext * 1023.0).clamp(0.0, 1023.0) as u32 } else { 0 };
+            c |= spread(q) << k;
+        }
+        c
+    };
+    // wall triangles by (code, index), then the others in input order
+    let mut keyed: Vec<(bool, u64, u32)> = surface
+        .tris
+        .iter()
+        .zip(&surface.tri_patch)
+        .enumerate()
+        .map(|(i, (t, p))| if walls[p.idx()] { (false, code(t), i as u32) } else { (true, 0, i as u32) })
+        .collect();
+    keyed.sort_unstable();
+    let order: Vec<u32> = keyed.into_iter().map(|(_, _, i)| i).collect();
+    let sorted = SurfaceMesh {
+        points: surface.points.clone(),
+        tris: order.iter().map(|&i| surface.tris[i as usize]).collect(),
+        tri_patch: order.iter().map(|&i| surface.tri_patch[i as usize]).collect(),
+        patches: surface.patches.clone(),
+    };
+    match Front::build(&sorted, walls, h0) {
+        Ok(mut front) => {
+            for s in &mut front.face_src {
+                *s = strata_mesh::FaceId(order[s.idx()]);
+            }
+            Ok(front)
+        }
+        // the same input in its own order: the error names its triangles
+        Err(e) => Err(Front::build(surface, walls, h0).err().unwrap_or(e)),
+    }
+}
+
 /// Test helper: uniform numbers in [0, 1) from the xorshift64 generator with non-zero state `x`.
 #[cfg(test)]
 pub(crate) mod test_rng {
@@ -281,6 +348,47 @@ pub(crate) mod test_rng {
             x ^= x >> 7;
             x ^= x << 17;
             (x >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strata_mesh::shapes::icosphere;
+
+    /// The front is numbered along a Morton curve, whatever the input order; the outputs keep
+    /// their contracts: the cap's first faces are the final front faces in the order of the
+    /// wall triangles, each made of the tops of its corners' columns, and `face_src` names the
+    /// input triangles.
+    #[test]
+    fn locality_order_keeps_the_cap_in_wall_triangle_order() {
+        let mut s = icosphere(3);
+        // scatter the triangles (a fixed permutation), keeping each triangle's corner order
+        let mut rng = crate::test_rng::xorshift(0x9e37_79b9_7f4a_7c15);
+        for i in (1..s.tris.len()).rev() {
+            let j = (rng() * (i + 1) as f64) as usize;
+            s.tris.swap(i, j);
+            s.tri_patch.swap(i, j);
+        }
+        let front = build_front_in_locality_order(&s, &[true], 1e-3).unwrap();
+        // the front's order is not the input's, and face_src maps it back exactly
+        assert!(front.face_src.iter().enumerate().any(|(f, src)| src.idx() != f));
+        for (f, src) in front.face_src.iter().enumerate() {
+            let t = s.tris[src.idx()];
+            assert_eq!(front.faces[f].map(|n| front.node_base[n.idx()]), t, "face {f}");
+        }
+        let p = LayerParams { first_height: Some(1e-3), num_layers: 3, ..Default::default() };
+        let out = generate_layers(&s, &[true], &p).unwrap();
+        assert!(out.stats.num_prisms > 0);
+        let mut top = vec![strata_mesh::VertexId(u32::MAX); s.points.len()];
+        for (n, v) in out.node_vertex.iter().enumerate() {
+            top[v.idx()] = *out.columns.row(n).last().unwrap();
+        }
+        assert_eq!(out.cap.tris.len(), s.tris.len());
+        for (k, t) in s.tris.iter().enumerate() {
+            assert_eq!(out.cap.tris[k], t.map(|v| top[v.idx()]), "cap face {k}");
+            assert_ne!(out.cap.tris[k], *t, "cap face {k} did not move");
         }
     }
 }
