@@ -320,6 +320,17 @@ pub(crate) fn march(
         let tc = Instant::now();
         new_top.clear();
         new_top.extend_from_slice(&front.node_top);
+        // The moving nodes and the prisms only become fewer from layer to layer (nodes only
+        // stop), so this layer's counts times the layers left bound what the rest of the march
+        // appends: reserved once (in the first layer that builds), instead of growing by
+        // doubling (copies, and pages touched twice).
+        let layers_left = (p.num_layers - m + 1) as usize;
+        let new_points = moving.iter().filter(|&&b| b).count();
+        let new_prisms =
+            front.faces.iter().filter(|fc| moving[fc[0].idx()] && moving[fc[1].idx()] && moving[fc[2].idx()]).count();
+        mesh.points.reserve(new_points * layers_left);
+        column_pairs.reserve(new_points * layers_left);
+        mesh.prisms.reserve(new_prisms * layers_left);
         for i in 0..nn {
             if moving[i] {
                 new_top[i] = VertexId::from_idx(mesh.points.len());
