@@ -98,6 +98,13 @@ impl ConeTest {
     }
 }
 
+/// Padding of the shrunk search radius of [`NormalBuckets::closest_opposing`], relative to the
+/// best distance so far plus, in absolute terms, to the query point's largest coordinate plus
+/// the radius: a computed squared distance and a box's computed distance are within a few
+/// ulps of those magnitudes of the exact ones (the closest point on a triangle is a
+/// construction from coordinates of that size), far inside this.
+const RADIUS_PAD: f64 = 1e-9;
+
 /// The angle `any_facing` compares with: a margin on the right angle, generous against the
 /// rounding of the two `acos`.
 const FACING_LIMIT: f64 = std::f64::consts::FRAC_PI_2 - 1e-6;
@@ -165,6 +172,37 @@ impl NormalBuckets {
         false
     }
 
+    /// The hit distance `t` of [`TriBvh::ray_first_hit`]`(x, d, len, ignore)` over all faces,
+    /// with `ignore(g) = ring.contains(g) || d·n_g ≥ 0` (only the faces facing the ray count):
+    /// the smallest over the cones. A hit's `t` depends only on its triangle and the ray, so the
+    /// smallest `t` of the per-cone first hits is the one of the whole tree. Cones whose every
+    /// normal has `d·n > 0` (the [`NormalBuckets::any_facing`] cone test) and those whose root
+    /// box the ray's segment misses are skipped.
+    fn first_hit_t(&self, x: &[f64; 3], d: &[f64; 3], len: f64, ring: &[u32], normals: &[[f64; 3]]) -> Option<f64> {
+        let mut best: Option<f64> = None;
+        // the segment end exactly as `TriBvh::ray_first_hit` computes it
+        let end = [x[0] + len * d[0], x[1] + len * d[1], x[2] + len * d[2]];
+        let mut seg = Aabb::from_points(&[*x]);
+        seg.grow(&end);
+        let seg = seg.inflated(1e-9 * len.abs());
+        for (((tree, ids, c, _), (test, _)), root) in self.trees.iter().zip(&self.tests).zip(&self.roots) {
+            if !root.overlaps(&seg) || test.holds(dot(*d, *c)) {
+                continue;
+            }
+            let ignore = |t: u32| {
+                let g = ids[t as usize];
+                ring.contains(&g) || dot(*d, normals[g as usize]) >= 0.0
+            };
+            if let Some(h) = tree.ray_first_hit(x, d, len, ignore) {
+                best = Some(match best {
+                    Some(b) if b <= h.t => b,
+                    _ => h.t,
+                });
+            }
+        }
+        best
+    }
+
     /// The nearest face within `radius` of `x` that is not in `ring` and opposes `d`
     /// (`d·n ≤ −OPPOSING_COS`), as [`TriBvh::closest_point`] over all faces would find it.
     fn closest_opposing(
@@ -179,10 +217,18 @@ impl NormalBuckets {
         // opposing face (d·n > −OPPOSING_COS with room for rounding): `acos(d·c) + rho <
         // opposing_limit()`
         let mut best: Option<(f64, u32, [f64; 3])> = None;
+        let pad_abs = RADIUS_PAD * (x[0].abs().max(x[1].abs()).max(x[2].abs()) + radius);
         for (((tree, ids, c, _), (_, test)), root) in self.trees.iter().zip(&self.tests).zip(&self.roots) {
             // the search's own root test (`traverse_nearest` starts at the root when its
             // squared distance is at most radius²), then the cone test
-            let reached = root.distance_squared(x) <= radius * radius; // false for NaN
+            // A face farther than the best one so far cannot win: the radius shrinks to it,
+            // padded (see [`RADIUS_PAD`]) so that every face whose computed squared distance is
+            // at most the best one (a tie is decided by the id below) is still found.
+            let r = match best {
+                Some((bd, _, _)) => radius.min(bd.sqrt() * (1.0 + RADIUS_PAD) + pad_abs),
+                None => radius,
+            };
+            let reached = root.distance_squared(x) <= r * r; // false for NaN
             if !reached || test.holds(dot(*d, *c)) {
                 continue;
             }
@@ -190,7 +236,7 @@ impl NormalBuckets {
                 let g = ids[t as usize];
                 ring.contains(&g) || dot(*d, normals[g as usize]) > -OPPOSING_COS
             };
-            if let Some(h) = tree.closest_point(x, radius, opposing) {
+            if let Some(h) = tree.closest_point(x, r, opposing) {
                 let g = ids[h.tri as usize];
                 let v = sub(h.point, *x);
                 let d2 = dot(v, v);
@@ -209,6 +255,25 @@ impl NormalBuckets {
 
 /// Lowers `front.node_h0` where a gap is found. Returns the number of nodes lowered.
 pub fn apply_gap_rule(front: &mut Front, geo: &FrontGeometry, tree: &TriBvh, p: &ResolvedParams) -> usize {
+    apply_gap_rule_on(front, geo, tree.points(), tree.tris(), p)
+}
+
+/// [`apply_gap_rule`] on the triangles `tris` over `points` (the committed front and the
+/// boundary) without a hierarchy over all of them: the rays and the nearest-opposing-face
+/// search both use the per-cone hierarchies. Nothing changes (returns 0) when a triangle
+/// references a missing point or a point of a triangle is not finite (where no hierarchy
+/// over the triangles can be built).
+pub fn apply_gap_rule_on(
+    front: &mut Front,
+    geo: &FrontGeometry,
+    points: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    p: &ResolvedParams,
+) -> usize {
+    let valid = |v: u32| points.get(v as usize).is_some_and(|q| q.iter().all(|c| c.is_finite()));
+    if tris.is_empty() || !tris.iter().all(|t| t.iter().all(|&v| valid(v))) {
+        return 0;
+    }
     let nn = front.num_nodes();
     let mu = p.growth;
     let h0 = p.first_height;
@@ -218,16 +283,14 @@ pub fn apply_gap_rule(front: &mut Front, geo: &FrontGeometry, tree: &TriBvh, p: 
     // The gap-limited stack plus one top layer is ε1·d_G (see the module docs): two facing
     // stacks then stay at least two top-layer heights apart even at ε1 = 0.5.
     let gap_denominator = sum_mu + GAP_CLEARANCE_LAYERS * mu.powi(n - 1);
-    let normals: Vec<[f64; 3]> = tree
-        .tris()
+    let normals: Vec<[f64; 3]> = tris
         .iter()
         .map(|t| {
-            let pts = tree.points();
-            let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+            let (a, b, c) = (points[t[0] as usize], points[t[1] as usize], points[t[2] as usize]);
             normalize(cross(sub(b, a), sub(c, a))).unwrap_or([0.0; 3])
         })
         .collect();
-    let buckets = NormalBuckets::new(tree.points(), tree.tris(), &normals);
+    let buckets = NormalBuckets::new(points, tris, &normals);
     // Per node the gap distance d_G (a pure function of the committed front), in parallel;
     // the results are applied in node order, so any thread count gives the same bits.
     let gap_of = |dirs: &mut Vec<[f64; 3]>, i: usize| -> f64 {
@@ -258,11 +321,10 @@ pub fn apply_gap_rule(front: &mut Front, geo: &FrontGeometry, tree: &TriBvh, p: 
         }
         let q = q.inflated(1e-9 * len);
         let rays_may_hit = buckets.any_facing(&q, ring, dirs, &normals);
-        for &d in dirs.iter().filter(|_| rays_may_hit) {
-            let ignore = |t: u32| ring.contains(&t) || dot(d, normals[t as usize]) >= 0.0;
-            if let Some(hit) = tree.ray_first_hit(&x, &d, len, ignore) {
-                if hit.t > 1e-9 * len {
-                    d_g = d_g.min(hit.t.max(p.tuning.gap_min_factor * len));
+        for d in dirs.iter().filter(|_| rays_may_hit) {
+            if let Some(t) = buckets.first_hit_t(&x, d, len, ring, &normals) {
+                if t > 1e-9 * len {
+                    d_g = d_g.min(t.max(p.tuning.gap_min_factor * len));
                 }
             }
         }
@@ -356,7 +418,8 @@ mod tests {
     }
 
     /// The cone-split search finds exactly the face (and distance) of one search over the
-    /// whole tree, for many points, directions and radii.
+    /// whole tree, and the cone-split rays the first hit's distance, for many points,
+    /// directions and radii.
     #[test]
     fn normal_buckets_match_the_plain_search() {
         let mut s = icosphere(3);
@@ -376,7 +439,7 @@ mod tests {
             })
             .collect();
         let buckets = NormalBuckets::new(&pts, &tris, &normals);
-        let mut found = 0;
+        let (mut found, mut hits) = (0, 0);
         for (k, x) in pts.iter().enumerate().step_by(3) {
             let d = normalize([(k as f64 * 0.7).sin(), (k as f64 * 1.3).cos(), 0.3]).unwrap();
             let ring: Vec<u32> = (0..tris.len() as u32).filter(|&t| tris[t as usize].contains(&(k as u32))).collect();
@@ -392,8 +455,16 @@ mod tests {
                     }
                     (a, b) => panic!("point {k}: {a:?} vs {b:?}"),
                 }
+                // the rays: the first hit's distance over the whole tree, the node direction, its opposite and +x
+                for dd in [d, d.map(|c| -c), [1.0, 0.0, 0.0]] {
+                    let ignore = |t: u32| ring.contains(&t) || dot(dd, normals[t as usize]) >= 0.0;
+                    let plain = tree.ray_first_hit(x, &dd, radius, ignore).map(|h| h.t.to_bits());
+                    let split = buckets.first_hit_t(x, &dd, radius, &ring, &normals).map(f64::to_bits);
+                    assert_eq!(plain, split, "point {k} radius {radius}");
+                    hits += plain.is_some() as usize;
+                }
             }
         }
-        assert!(found > 50, "{found}");
+        assert!(found > 50 && hits > 50, "{found} {hits}");
     }
 }

@@ -816,6 +816,11 @@ impl IntersectionChecker {
         TriBvh::new(&self.old_points, &self.orig_tris).ok()
     }
 
+    /// The points and triangles of [`IntersectionChecker::committed_tree`], without the tree.
+    pub fn committed_mesh(&self) -> (&[[f64; 3]], &[[u32; 3]]) {
+        (&self.old_points, &self.orig_tris)
+    }
+
     /// Number of front faces (triangle ids below this are front faces).
     pub fn num_front_faces(&self) -> usize {
         self.num_front_faces
