@@ -229,7 +229,7 @@ pub fn generate_layers_with_limits(
     let gap_limited_nodes =
         march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, &mut column_pairs, limits);
     let t_finish = Instant::now();
-    let columns = strata_mesh::Csr::from_pairs(front.num_nodes(), column_pairs.into_iter());
+    let columns = columns_of(front.num_nodes(), &column_pairs);
     let cap = cap::build_cap(surface, walls, &front, &mesh.points);
     let node_stop: Vec<StopReason> = front
         .node_state
@@ -273,6 +273,43 @@ pub fn generate_layers_with_limits(
 }
 
 /// Test helper: uniform numbers in [0, 1) from the xorshift64 generator with non-zero state `x`.
+/// The columns from the `(node, vertex)` pairs in creation order: what
+/// `Csr::from_pairs(nn, pairs)` gives (a stable counting sort by node), without its copy of the
+/// pairs and its intermediate table of options.
+fn columns_of(nn: usize, pairs: &[(usize, strata_mesh::VertexId)]) -> strata_mesh::Csr<strata_mesh::VertexId> {
+    let mut offsets = vec![0u32; nn + 1];
+    for &(n, _) in pairs {
+        offsets[n + 1] += 1;
+    }
+    for i in 0..nn {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill: Vec<u32> = offsets[..nn].to_vec();
+    let mut data = vec![strata_mesh::VertexId(0); pairs.len()];
+    for &(n, v) in pairs {
+        data[fill[n] as usize] = v;
+        fill[n] += 1;
+    }
+    strata_mesh::Csr { offsets, data }
+}
+
+#[cfg(test)]
+mod columns_tests {
+    /// [`super::columns_of`] is `Csr::from_pairs` on pairs in any order, repeated nodes and
+    /// nodes without pairs.
+    #[test]
+    fn columns_are_the_counting_sort() {
+        let mut rnd = crate::test_rng::xorshift(0x1234_5678_9abc_def1);
+        for nn in [1, 2, 7, 100] {
+            let pairs: Vec<(usize, strata_mesh::VertexId)> = (0..5 * nn)
+                .map(|k| (((rnd() * nn as f64) as usize).min(nn - 1), strata_mesh::VertexId(k as u32)))
+                .collect();
+            let want = strata_mesh::Csr::from_pairs(nn, pairs.iter().copied());
+            assert_eq!(super::columns_of(nn, &pairs), want);
+        }
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod test_rng {
     pub(crate) fn xorshift(mut x: u64) -> impl FnMut() -> f64 {
