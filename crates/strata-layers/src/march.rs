@@ -24,7 +24,7 @@ use crate::classify::{classify_with_flat, FrontGeometry};
 use crate::directions::{marching_direction, min_dot, warm_start_keeps};
 use crate::distances::{compute_steps_with, StepScratch};
 use crate::front::{Front, NodeClass, NodeState, StopReason};
-use crate::gaps::apply_gap_rule;
+use crate::gaps::apply_gap_rule_on;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
 use crate::smooth::{smooth_directions_prepared, SmoothScratch};
@@ -215,9 +215,8 @@ pub(crate) fn march(
         let mut t1 = Instant::now();
         timings.directions += (t1 - t0).as_secs_f64();
         if m == 1 && p.gap_fraction > 0.0 {
-            if let Some(tree) = checker.committed_tree() {
-                gap_limited = apply_gap_rule(front, &geo, &tree, p);
-            }
+            let (points, tris) = checker.committed_mesh();
+            gap_limited = apply_gap_rule_on(front, &geo, points, tris, p);
             let tg = Instant::now();
             timings.gaps += (tg - t1).as_secs_f64();
             t1 = tg;
@@ -320,6 +319,17 @@ pub(crate) fn march(
         let tc = Instant::now();
         new_top.clear();
         new_top.extend_from_slice(&front.node_top);
+        // The moving nodes and the prisms only become fewer from layer to layer (nodes only
+        // stop), so this layer's counts times the layers left bound what the rest of the march
+        // appends: reserved once (in the first layer that builds), instead of growing by
+        // doubling (copies, and pages touched twice).
+        let layers_left = (p.num_layers - m + 1) as usize;
+        let new_points = moving.iter().filter(|&&b| b).count();
+        let new_prisms =
+            front.faces.iter().filter(|fc| moving[fc[0].idx()] && moving[fc[1].idx()] && moving[fc[2].idx()]).count();
+        mesh.points.reserve(new_points * layers_left);
+        column_pairs.reserve(new_points * layers_left);
+        mesh.prisms.reserve(new_prisms * layers_left);
         for i in 0..nn {
             if moving[i] {
                 new_top[i] = VertexId::from_idx(mesh.points.len());
