@@ -89,6 +89,11 @@ pub struct LayerTuning {
     /// Upper bound of rebuild passes per layer (each pass only stops nodes, so it terminates
     /// anyway; this is a budget).
     pub max_rebuild_passes: u32,
+    /// Step of the direction smoothing's near-concave iterations (those after its first 10)
+    /// relative to `direction_smoothing_weight`, capped at relaxation 1; the iteration count
+    /// of that phase is divided by it (the Jacobi fixed point does not depend on the step).
+    /// 1 runs them with the global relaxation; values below 1 (or NaN) count as 1.
+    pub near_concave_smoothing_step: f64,
 }
 
 impl Default for LayerTuning {
@@ -111,6 +116,7 @@ impl Default for LayerTuning {
             proximity_factor: 0.3,
             gap_min_factor: 0.0,
             max_rebuild_passes: 64,
+            near_concave_smoothing_step: 2.0,
         }
     }
 }

@@ -7,6 +7,9 @@
 //! direction is not visible from its manifold (with the margin), or tilts more than
 //! `smoothing_max_angle_deg` from a manifold normal (unless it started so), keeps its
 //! previous one.
+//! After the first [`GLOBAL_ITERS`] iterations only the nodes near strongly concave ones go
+//! on, with a larger relaxation and proportionally fewer iterations
+//! ([`LayerTuning::near_concave_smoothing_step`]).
 //! Stopped nodes neither move nor contribute. The weights are computed once per layer, so an
 //! iteration costs one weighted sum and one visibility test per node.
 
@@ -247,9 +250,14 @@ pub fn smooth_directions_prepared(
     in_work.resize(nn, false);
     work.clear();
     let min_chunk = 1024;
+    // Whether node i may take the direction `cand` (unit): visible with the floor.
+    let accepts = |i: usize, cand: [f64; 3], fr: &Front| -> bool {
+        dot(cand, init[i]) >= cos_slack[i]
+            || fr.node_faces.row(i).iter().all(|&f| dot(cand, geo.face_normal[f as usize]) >= floor[i])
+    };
     // One Jacobi update of node i from the iterate `dirs`:
     // (new direction, 1 − cos(change)), the change 0 when the old direction is kept; the node
-    // changed when that exceeds SMOOTH_TOL.
+    // changed when that exceeds the iteration's tolerance.
     // Only called on the work list (smoothable, and changed or next to a changed node).
     let update = |i: usize, dirs: &[[f64; 3]], fr: &Front| -> ([f64; 3], f64) {
         let old = dirs[i];
@@ -265,17 +273,59 @@ pub fn smooth_directions_prepared(
             }
         }
         let Some(cand) = normalize(acc) else { return (old, 0.0) };
-        if dot(cand, init[i]) >= cos_slack[i]
-            || fr.node_faces.row(i).iter().all(|&f| dot(cand, geo.face_normal[f as usize]) >= floor[i])
-        {
+        if accepts(i, cand, fr) {
             let c = 1.0 - dot(cand, old);
             (cand, c)
         } else {
             (old, 0.0)
         }
     };
+    // [`update`] with f times the relaxation ω (f·ω ≤ 1); when that direction is not
+    // accepted, the plain step's (a node at the edge of its visible set creeps along it as
+    // with the plain steps, instead of stopping at the first long step that leaves it).
+    let update_long = |i: usize, dirs: &[[f64; 3]], fr: &Front, f: f64| -> ([f64; 3], f64) {
+        let old = dirs[i];
+        // ω × the weighted mean of the neighbours
+        let mut nb = [0.0; 3];
+        let u = uniform[i];
+        if u != 0.0 {
+            for j in fr.node_nbrs.row(i) {
+                nb = add(nb, scale(dirs[j.idx()], u));
+            }
+        } else {
+            for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
+                nb = add(nb, scale(dirs[j as usize], wk));
+            }
+        }
+        for g in [f, 1.0] {
+            if let Some(cand) = normalize(add(scale(old, 1.0 - w * g), scale(nb, g))) {
+                if accepts(i, cand, fr) {
+                    return (cand, 1.0 - dot(cand, old));
+                }
+            }
+        }
+        (old, 0.0)
+    };
     let iters = t.direction_smoothing_iters;
+    // The near-concave iterations take a step f2 times the global one, relaxation f2·ω ≤ 1
+    // (f2 ≥ 1), and 1/f2 as many of them: an iteration moves a node f2 times as far towards
+    // its neighbours' mean, so f2 of the global steps take about one (for a slowly varying
+    // field, (1 − ωλ)^f2 ≈ 1 − f2·ωλ per mode λ of the Laplacian, the modes that dominate
+    // after the global iterations), and the fixed points (a direction parallel to its
+    // neighbours' weighted mean) are those of any step. A node's change per iteration is then
+    // about f2 times the global one: the convergence test compares `1 − cos` (quadratic in
+    // the angle) with f2²·SMOOTH_TOL.
+    let f2 = if t.near_concave_smoothing_step > 1.0 { (t.near_concave_smoothing_step * w).min(1.0) / w } else { 1.0 };
+    let f2 = f2.max(1.0);
+    let iters = if iters > GLOBAL_ITERS {
+        GLOBAL_ITERS + ((iters - GLOBAL_ITERS) as f64 / f2).ceil() as u32
+    } else {
+        iters
+    };
     for it in 0..iters {
+        let long = it >= GLOBAL_ITERS && f2 > 1.0;
+        let tol = if long { SMOOTH_TOL * f2 * f2 } else { SMOOTH_TOL };
+        let upd = |i: usize, dirs: &[[f64; 3]], fr: &Front| if long { update_long(i, dirs, fr, f2) } else { update(i, dirs, fr) };
         if it == GLOBAL_ITERS {
             // Later iterations only near strongly concave nodes (the others keep their
             // direction and count as unchanged).
@@ -343,9 +393,9 @@ pub fn smooth_directions_prepared(
             if work.len() < 2 * min_chunk || rayon::current_num_threads() == 1 {
                 // one chunk anyway: the same values without the parallel plumbing
                 res.clear();
-                res.extend(work.iter().map(|&i| update(i as usize, dirs, fr)));
+                res.extend(work.iter().map(|&i| upd(i as usize, dirs, fr)));
             } else {
-                work.par_iter().with_min_len(min_chunk).map(|&i| update(i as usize, dirs, fr)).collect_into_vec(res);
+                work.par_iter().with_min_len(min_chunk).map(|&i| upd(i as usize, dirs, fr)).collect_into_vec(res);
             }
         }
         changed_list.clear();
@@ -353,13 +403,122 @@ pub fn smooth_directions_prepared(
         for (&i, &(d, ch)) in work.iter().zip(res.iter()) {
             let i = i as usize;
             front.node_dir[i] = d;
-            if ch > SMOOTH_TOL {
+            if ch > tol {
                 changed_list.push(i as u32);
             }
-            done &= ch <= SMOOTH_TOL;
+            done &= ch <= tol;
         }
         if done {
             break;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::classify::classify_with_flat;
+    use crate::directions::{marching_direction, min_dot};
+    use strata_mesh::geom::sub;
+    use strata_mesh::shapes::voxel_surface;
+
+    /// The normals of node `i`'s faces.
+    fn normals(front: &Front, geo: &FrontGeometry, i: usize) -> Vec<[f64; 3]> {
+        front.node_faces.row(i).iter().map(|&f| geo.face_normal[f as usize]).collect()
+    }
+
+    /// A front on `[0,2]×[0,1]×[0,2]` minus `[1,2]×[0,1]×[1,2]` (`n` cells per unit length; one
+    /// concave edge at x = z = 1), its planar nodes moved at random within their plane (the
+    /// faces stay planar, the concave nodes' distance weights vary), with the layer loop's
+    /// classes and unsmoothed directions; returns the front, its geometry and the directions'
+    /// `min_dot`.
+    fn concave_edge_front(n: usize, t: &LayerTuning) -> (Front, FrontGeometry, Vec<f64>) {
+        let s = voxel_surface([2 * n, n, 2 * n], [0.0; 3], [2.0, 1.0, 2.0], move |i, _, k| !(i >= n && k >= n));
+        let mut front = Front::build(&s, &[true], 1e-3).unwrap();
+        let mut geo = FrontGeometry::default();
+        FrontGeometry::compute(&front, &mut geo);
+        let mut rnd = crate::test_rng::xorshift(0x2545_f491_4f6c_dd1d);
+        let h = 0.25 / n as f64;
+        for i in 0..front.num_nodes() {
+            let ns = normals(&front, &geo, i);
+            let (r0, r1, r2) = (rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+            if ns.iter().all(|m| *m == ns[0]) {
+                let v = [h * r0, h * r1, h * r2];
+                let p = sub(v, scale(ns[0], dot(v, ns[0])));
+                front.node_pos[i] = add(front.node_pos[i], p);
+            }
+        }
+        FrontGeometry::compute_for_layer(&front, &mut geo, t.flat_angle_deg);
+        let mut md = vec![0.0; front.num_nodes()];
+        for i in 0..front.num_nodes() {
+            assert!(front.is_active(i));
+            let ns = normals(&front, &geo, i);
+            let class = classify_with_flat(geo.flat[i], geo.beta[i], geo.phi_min[i], geo.phi_max[i], t);
+            let (d, _) = marching_direction(&ns, class, geo.flat[i], t).unwrap();
+            front.node_class[i] = class;
+            front.node_dir[i] = d;
+            md[i] = min_dot(d, &ns);
+        }
+        (front, geo, md)
+    }
+
+    fn angle_deg(a: [f64; 3], b: [f64; 3]) -> f64 {
+        dot(a, b).clamp(-1.0, 1.0).acos().to_degrees()
+    }
+
+    /// The near-concave phase with the doubled step and half the iterations ends close to
+    /// where the global step's full count of iterations does, on a concave edge where both
+    /// move the directions by far more than they differ; and neither breaks visibility nor
+    /// the tilt cap.
+    #[test]
+    fn doubled_near_concave_step_reaches_the_plain_iterations_result() {
+        let base = LayerTuning::default();
+        assert_eq!(base.near_concave_smoothing_step, 2.0);
+        let (front0, geo, md) = concave_edge_front(16, &base);
+        assert!((0..front0.num_nodes()).any(|i| geo.phi_min[i] < STRONG_CONCAVE_DEG));
+        let mut results = Vec::new();
+        for step in [1.0, 2.0] {
+            let t = LayerTuning { near_concave_smoothing_step: step, ..base.clone() };
+            let mut front = front0.clone();
+            smooth_directions_prepared(&mut front, &geo, &t, &mut SmoothScratch::default(), &md);
+            // visibility with the margin, and the tilt cap (or the initial tilt)
+            let sin_margin = t.visibility_margin_deg.to_radians().sin();
+            let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
+            for i in 0..front.num_nodes() {
+                let m = min_dot(front.node_dir[i], &normals(&front, &geo, i));
+                assert!(m >= sin_margin.max(sin_cap.min(md[i])) - 1e-12, "step {step} node {i}: {m}");
+                assert!((dot(front.node_dir[i], front.node_dir[i]) - 1.0).abs() < 1e-12);
+            }
+            results.push(front.node_dir);
+        }
+        // without the near-concave phase: what it adds
+        let t10 = LayerTuning { direction_smoothing_iters: GLOBAL_ITERS, ..base.clone() };
+        let mut front10 = front0.clone();
+        smooth_directions_prepared(&mut front10, &geo, &t10, &mut SmoothScratch::default(), &md);
+        let (mut diff, mut phase, mut mean) = (0.0f64, 0.0f64, 0.0);
+        for i in 0..front0.num_nodes() {
+            let d = angle_deg(results[0][i], results[1][i]);
+            diff = diff.max(d);
+            mean += d / front0.num_nodes() as f64;
+            phase = phase.max(angle_deg(results[0][i], front10.node_dir[i]));
+        }
+        assert!(phase > 10.0, "the near-concave phase moves little: {phase}°");
+        assert!(diff < 0.1 * phase && mean < 0.1, "doubled step {diff}° (mean {mean}°) from the plain one; the phase moves {phase}°");
+    }
+
+    /// A step of 1 (or below, or NaN) is the plain iteration: the same bits.
+    #[test]
+    fn unit_near_concave_step_is_the_plain_iteration() {
+        let base = LayerTuning { near_concave_smoothing_step: 1.0, ..LayerTuning::default() };
+        let (front0, geo, md) = concave_edge_front(8, &base);
+        let mut want = front0.clone();
+        smooth_directions_prepared(&mut want, &geo, &base, &mut SmoothScratch::default(), &md);
+        for step in [0.5, f64::NAN] {
+            let t = LayerTuning { near_concave_smoothing_step: step, ..base.clone() };
+            let mut front = front0.clone();
+            smooth_directions_prepared(&mut front, &geo, &t, &mut SmoothScratch::default(), &md);
+            assert_eq!(front.node_dir, want.node_dir);
+        }
+        assert_ne!(want.node_dir, front0.node_dir);
     }
 }
