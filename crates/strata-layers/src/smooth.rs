@@ -317,15 +317,18 @@ pub fn smooth_directions_prepared(
     // the angle) with f2²·SMOOTH_TOL.
     let f2 = if t.near_concave_smoothing_step > 1.0 { (t.near_concave_smoothing_step * w).min(1.0) / w } else { 1.0 };
     let f2 = f2.max(1.0);
-    let iters = if iters > GLOBAL_ITERS {
-        GLOBAL_ITERS + ((iters - GLOBAL_ITERS) as f64 / f2).ceil() as u32
-    } else {
-        iters
-    };
+    let iters =
+        if iters > GLOBAL_ITERS { GLOBAL_ITERS + ((iters - GLOBAL_ITERS) as f64 / f2).ceil() as u32 } else { iters };
     for it in 0..iters {
         let long = it >= GLOBAL_ITERS && f2 > 1.0;
         let tol = if long { SMOOTH_TOL * f2 * f2 } else { SMOOTH_TOL };
-        let upd = |i: usize, dirs: &[[f64; 3]], fr: &Front| if long { update_long(i, dirs, fr, f2) } else { update(i, dirs, fr) };
+        let upd = |i: usize, dirs: &[[f64; 3]], fr: &Front| {
+            if long {
+                update_long(i, dirs, fr, f2)
+            } else {
+                update(i, dirs, fr)
+            }
+        };
         if it == GLOBAL_ITERS {
             // Later iterations only near strongly concave nodes (the others keep their
             // direction and count as unchanged).
@@ -503,7 +506,10 @@ mod tests {
             phase = phase.max(angle_deg(results[0][i], front10.node_dir[i]));
         }
         assert!(phase > 10.0, "the near-concave phase moves little: {phase}°");
-        assert!(diff < 0.1 * phase && mean < 0.1, "doubled step {diff}° (mean {mean}°) from the plain one; the phase moves {phase}°");
+        assert!(
+            diff < 0.1 * phase && mean < 0.1,
+            "doubled step {diff}° (mean {mean}°) from the plain one; the phase moves {phase}°"
+        );
     }
 
     /// A step of 1 (or below, or NaN) is the plain iteration: the same bits.
