@@ -62,6 +62,85 @@ pub struct SmoothScratch {
     res: Vec<([f64; 3], f64)>,
 }
 
+/// What the updates of one layer's smoothing read besides the iterate: the rows (weights
+/// scaled by ω; `uniform[i]` the common weight of a row of all neighbours, else
+/// `terms[term_start[i]..term_start[i + 1]]`), and per node the initial direction, the cosine
+/// of its slack and the floor of its visibility (see [`smooth_directions_prepared`]).
+struct Rows<'a> {
+    w: f64,
+    uniform: &'a [f64],
+    terms: &'a [(u32, f64)],
+    term_start: &'a [u32],
+    init: &'a [[f64; 3]],
+    cos_slack: &'a [f64],
+    floor: &'a [f64],
+    face_normal: &'a [[f64; 3]],
+}
+
+impl Rows<'_> {
+    /// Whether node i may take the direction `cand` (unit): visible with the floor.
+    #[inline(always)]
+    fn accepts(&self, i: usize, cand: [f64; 3], fr: &Front) -> bool {
+        dot(cand, self.init[i]) >= self.cos_slack[i]
+            || fr.node_faces.row(i).iter().all(|&f| dot(cand, self.face_normal[f as usize]) >= self.floor[i])
+    }
+
+    /// One Jacobi update of node i from the iterate `dirs`:
+    /// (new direction, 1 − cos(change)), the change 0 when the old direction is kept; the node
+    /// changed when that exceeds the iteration's tolerance.
+    /// Only called on the work list (smoothable, and changed or next to a changed node).
+    #[inline(always)]
+    fn update(&self, i: usize, dirs: &[[f64; 3]], fr: &Front) -> ([f64; 3], f64) {
+        let old = dirs[i];
+        let mut acc = scale(old, 1.0 - self.w);
+        let u = self.uniform[i];
+        if u != 0.0 {
+            for j in fr.node_nbrs.row(i) {
+                acc = add(acc, scale(dirs[j.idx()], u));
+            }
+        } else {
+            for &(j, wk) in &self.terms[self.term_start[i] as usize..self.term_start[i + 1] as usize] {
+                acc = add(acc, scale(dirs[j as usize], wk));
+            }
+        }
+        let Some(cand) = normalize(acc) else { return (old, 0.0) };
+        if self.accepts(i, cand, fr) {
+            let c = 1.0 - dot(cand, old);
+            (cand, c)
+        } else {
+            (old, 0.0)
+        }
+    }
+
+    /// [`Rows::update`] with f times the relaxation ω (f·ω ≤ 1); when that direction is not
+    /// accepted, the plain step's (a node at the edge of its visible set creeps along it as
+    /// with the plain steps, instead of stopping at the first long step that leaves it).
+    #[inline(always)]
+    fn update_long(&self, i: usize, dirs: &[[f64; 3]], fr: &Front, f: f64) -> ([f64; 3], f64) {
+        let old = dirs[i];
+        // ω × the weighted mean of the neighbours
+        let mut nb = [0.0; 3];
+        let u = self.uniform[i];
+        if u != 0.0 {
+            for j in fr.node_nbrs.row(i) {
+                nb = add(nb, scale(dirs[j.idx()], u));
+            }
+        } else {
+            for &(j, wk) in &self.terms[self.term_start[i] as usize..self.term_start[i + 1] as usize] {
+                nb = add(nb, scale(dirs[j as usize], wk));
+            }
+        }
+        for g in [f, 1.0] {
+            if let Some(cand) = normalize(add(scale(old, 1.0 - self.w * g), scale(nb, g))) {
+                if self.accepts(i, cand, fr) {
+                    return (cand, 1.0 - dot(cand, old));
+                }
+            }
+        }
+        (old, 0.0)
+    }
+}
+
 /// Smooths `front.node_dir` of the active nodes in place.
 pub fn smooth_directions(front: &mut Front, geo: &FrontGeometry, t: &LayerTuning) {
     smooth_directions_with(front, geo, t, &mut SmoothScratch::default());
@@ -250,62 +329,7 @@ pub fn smooth_directions_prepared(
     in_work.resize(nn, false);
     work.clear();
     let min_chunk = 1024;
-    // Whether node i may take the direction `cand` (unit): visible with the floor.
-    let accepts = |i: usize, cand: [f64; 3], fr: &Front| -> bool {
-        dot(cand, init[i]) >= cos_slack[i]
-            || fr.node_faces.row(i).iter().all(|&f| dot(cand, geo.face_normal[f as usize]) >= floor[i])
-    };
-    // One Jacobi update of node i from the iterate `dirs`:
-    // (new direction, 1 − cos(change)), the change 0 when the old direction is kept; the node
-    // changed when that exceeds the iteration's tolerance.
-    // Only called on the work list (smoothable, and changed or next to a changed node).
-    let update = |i: usize, dirs: &[[f64; 3]], fr: &Front| -> ([f64; 3], f64) {
-        let old = dirs[i];
-        let mut acc = scale(old, 1.0 - w);
-        let u = uniform[i];
-        if u != 0.0 {
-            for j in fr.node_nbrs.row(i) {
-                acc = add(acc, scale(dirs[j.idx()], u));
-            }
-        } else {
-            for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
-                acc = add(acc, scale(dirs[j as usize], wk));
-            }
-        }
-        let Some(cand) = normalize(acc) else { return (old, 0.0) };
-        if accepts(i, cand, fr) {
-            let c = 1.0 - dot(cand, old);
-            (cand, c)
-        } else {
-            (old, 0.0)
-        }
-    };
-    // [`update`] with f times the relaxation ω (f·ω ≤ 1); when that direction is not
-    // accepted, the plain step's (a node at the edge of its visible set creeps along it as
-    // with the plain steps, instead of stopping at the first long step that leaves it).
-    let update_long = |i: usize, dirs: &[[f64; 3]], fr: &Front, f: f64| -> ([f64; 3], f64) {
-        let old = dirs[i];
-        // ω × the weighted mean of the neighbours
-        let mut nb = [0.0; 3];
-        let u = uniform[i];
-        if u != 0.0 {
-            for j in fr.node_nbrs.row(i) {
-                nb = add(nb, scale(dirs[j.idx()], u));
-            }
-        } else {
-            for &(j, wk) in &terms[term_start[i] as usize..term_start[i + 1] as usize] {
-                nb = add(nb, scale(dirs[j as usize], wk));
-            }
-        }
-        for g in [f, 1.0] {
-            if let Some(cand) = normalize(add(scale(old, 1.0 - w * g), scale(nb, g))) {
-                if accepts(i, cand, fr) {
-                    return (cand, 1.0 - dot(cand, old));
-                }
-            }
-        }
-        (old, 0.0)
-    };
+    let rows = Rows { w, uniform, terms, term_start, init, cos_slack, floor, face_normal: &geo.face_normal };
     let iters = t.direction_smoothing_iters;
     // The near-concave iterations take a step f2 times the global one, relaxation f2·ω ≤ 1
     // (f2 ≥ 1), and 1/f2 as many of them: an iteration moves a node f2 times as far towards
@@ -324,9 +348,9 @@ pub fn smooth_directions_prepared(
         let tol = if long { SMOOTH_TOL * f2 * f2 } else { SMOOTH_TOL };
         let upd = |i: usize, dirs: &[[f64; 3]], fr: &Front| {
             if long {
-                update_long(i, dirs, fr, f2)
+                rows.update_long(i, dirs, fr, f2)
             } else {
-                update(i, dirs, fr)
+                rows.update(i, dirs, fr)
             }
         };
         if it == GLOBAL_ITERS {
