@@ -339,7 +339,6 @@ fn build_front_in_locality_order(surface: &SurfaceMesh, walls: &[bool], h0: f64)
     }
 }
 
-/// Test helper: uniform numbers in [0, 1) from the xorshift64 generator with non-zero state `x`.
 /// The columns from the `(node, vertex)` pairs in creation order: what
 /// `Csr::from_pairs(nn, pairs)` gives (a stable counting sort by node), without its copy of the
 /// pairs and its intermediate table of options.
@@ -377,6 +376,7 @@ mod columns_tests {
     }
 }
 
+/// Test helper: uniform numbers in [0, 1) from the xorshift64 generator with non-zero state `x`.
 #[cfg(test)]
 pub(crate) mod test_rng {
     pub(crate) fn xorshift(mut x: u64) -> impl FnMut() -> f64 {
