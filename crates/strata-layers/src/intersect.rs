@@ -60,26 +60,34 @@ pub struct IntersectionChecker {
     tris: Vec<[u32; 3]>,
     /// Triangles in the order of the ids the checker exposes (front face ids, then boundary).
     orig_tris: Vec<[u32; 3]>,
-    /// Owner face of each node, internal id.
+    /// Owner face of each node, internal id (`u32::MAX` for a node without faces).
     owner: Vec<u32>,
-    boxes: Vec<Aabb>,
-    /// The tree over the skins (refitted when they change).
+    /// Per front face (internal order) the nodes it owns, `owned[owned_start[f]..owned_start[f + 1]]`
+    /// (fixed: the owner of a node never changes).
+    owned_start: Vec<u32>,
+    owned: Vec<u32>,
+    /// The triangles (internal ids) at each point.
+    inc: Csr<u32>,
+    /// The tree over the triangle skins (refitted when they change).
     bvh: Option<Bvh>,
     proximity: f64,
     /// Per-node result of the last check (0 none, 2 intersection, 1 proximity).
     flag: Vec<AtomicU8>,
-    /// Boxes of every triangle at its committed position (updated by `commit_layer`).
-    old_boxes: Vec<Aabb>,
-    // Buffers reused by every check.
-    new_boxes: Vec<Aabb>,
-    /// Per front face (internal order) its owned moving nodes: `own[own_start[f]..own_start[f + 1]]`.
-    own_start: Vec<u32>,
-    own: Vec<Owned>,
-    /// Per front face (internal order) the box of its owned nodes' `seg_r` boxes (empty when
-    /// it owns none): a pair whose `own_box` misses the union of the other triangle's old and
-    /// new box has no node test to run.
-    own_box: Vec<Aabb>,
+    /// Per node its segment data in the current check (set for the moving nodes with an owner).
+    node_own: Vec<Owned>,
+    /// Per front face (internal order): one of its corners moves in the current check.
     face_moves: Vec<bool>,
+    /// The boxes of a triangle in the current check, computed when a listed pair first needs
+    /// them (`box_stamp[f] == stamp`): its tree box `box_tree` (the union of the next three),
+    /// its box at the new position `box_new`, the union `box_swept` of its old and new boxes,
+    /// and `box_own`, the union of its owned moving nodes' `seg_r` boxes (empty when none):
+    /// a pair whose `box_own` misses the other triangle's `box_swept` has no node test to run.
+    box_tree: Vec<Aabb>,
+    box_new: Vec<Aabb>,
+    box_swept: Vec<Aabb>,
+    box_own: Vec<Aabb>,
+    box_stamp: Vec<u32>,
+    stamp: u32,
     pairs: Vec<(u32, u32)>,
     /// The pairs of triangles sharing a vertex are fixed (the topology never changes) and
     /// their boxes always overlap (they share a point), so the tree would report every one of
@@ -95,39 +103,51 @@ pub struct IntersectionChecker {
     edge_pairs: Vec<EdgePair>,
     cand_start: Vec<u32>,
     cand: Vec<u32>,
-    /// Verlet (skin) list of the broad phase: per triangle a *skin* box containing its current
-    /// tree box, and `skin_pairs`, every unordered pair of triangles sharing no vertex whose
-    /// skins overlap, once each. While every box stays inside its skin, two overlapping boxes
+    /// Verlet (skin) list of the broad phase. Every point has a *skin* box: a node's contains
+    /// its committed position and, while it moves, the box `seg_r` of its segment grown by its
+    /// proximity radius; a boundary-only point's is the point. A triangle's skin is the union
+    /// of its corners' skins, so it contains the triangle's tree box while every node keeps
+    /// its skin. `skin_pairs` holds every unordered pair of triangles sharing no vertex whose
+    /// skins overlap, once each: while every node keeps its skin, two overlapping tree boxes
     /// have overlapping skins, so the candidate pairs are exactly the listed pairs whose boxes
-    /// overlap (see [`IntersectionChecker::update_skins`]). `bvh` holds the skins.
+    /// overlap (see [`IntersectionChecker::update_skins`]). `bvh` holds the triangle skins.
+    point_skin: Vec<Aabb>,
     skin: Vec<Aabb>,
     skin_pairs: Vec<(u32, u32)>,
-    /// Triangles whose box left their skin in this check (buffer), and their marks.
+    /// The skins and lists hold for the committed points (false before the first check, and
+    /// after a commit of points the last check did not see: everything is then rebuilt).
+    skins_valid: bool,
+    /// Moving nodes whose `seg_r` left their skin in this check (buffer); triangles whose skin
+    /// changed, and their marks.
     violated: Vec<u32>,
-    in_violated: Vec<bool>,
+    changed: Vec<u32>,
+    in_changed: Vec<bool>,
     /// Number of full and of partial rebuilds of the skin list so far.
     skin_rebuilds: [usize; 2],
-    /// The same for the node tests of the fixed lists: per node a skin containing the box
-    /// `seg_r` of its segment while it moves (empty before), and `near`, every `(node, g)`
-    /// with `g` in the node's `cand` row whose skin meets the node's skin, by node. A node
-    /// test needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, so while every box is in its
-    /// skin the node tests of `near` are all those of `cand` that can find anything.
-    node_skin: Vec<Aabb>,
-    near: Vec<(u32, u32)>,
-    /// Index in `own` of each node (`u32::MAX` for none), for the current check.
-    own_of_node: Vec<u32>,
+    /// The same for the node tests of the fixed lists: bit `j` of `near_mask[i]` is set when
+    /// the skin of the `j`-th triangle `g` of node `i`'s `cand` row meets the node's skin (the
+    /// triangles past the 64th of a row are always tested). A node test needs
+    /// `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, so while every node keeps its skin the node
+    /// tests of the set bits are all those of `cand` that can find anything.
+    near_mask: Vec<u64>,
+    /// Nodes whose mask is to be recomputed (buffer), and their marks.
+    dirty: Vec<u32>,
+    in_dirty: Vec<bool>,
+    /// Every committed point is finite (otherwise the checks are skipped, as an invalid box
+    /// always made them).
+    committed_finite: bool,
 }
 
-/// A new skin of a triangle contains its moving corners' positions this many of their current
-/// steps ahead (the front moves on along about the same directions, with growing steps)...
+/// A new skin of a node contains its moving position this many of its current steps ahead
+/// (the front moves on along about the same directions, with growing steps)...
 const SKIN_AHEAD: f64 = 12.0;
-/// ... and is grown on every side by this many steps (the largest of its moving corners), for
-/// the turning of the directions and the growth of the proximity radius.
+/// ... and is grown on every side by its proximity radius and this many of its steps, for the
+/// turning of the directions and the growth of the radius.
 const SKIN_MARGIN: f64 = 1.0;
 
-/// When more than `1 / FULL_REBUILD_DIVISOR` of the triangles leave their skin in one check,
+/// When a check changes the skins of more than `1 / FULL_REBUILD_DIVISOR` of the triangles,
 /// all skins and the whole list are rebuilt by one self-overlap traversal of the skin tree;
-/// otherwise only the leaving triangles' skins and rows are, by one box query each.
+/// otherwise only the changed triangles' rows are, by one box query each.
 const FULL_REBUILD_DIVISOR: usize = 8;
 
 /// `inner ⊂ outer` (closed boxes).
@@ -167,6 +187,12 @@ struct Owned {
     /// Box of the segment, and that box grown by `max(r, 0)`.
     seg: Aabb,
     seg_r: Aabb,
+}
+
+impl Owned {
+    /// A placeholder (a node not moving in the current check).
+    const NONE: Owned =
+        Owned { node: u32::MAX, x: [0.0; 3], y: [0.0; 3], r: 0.0, seg: Aabb::EMPTY, seg_r: Aabb::EMPTY };
 }
 
 /// Candidate pairs per parallel task of the narrow phase.
@@ -273,13 +299,13 @@ fn morton_order(points: &[[f64; 3]], tris: &[[u32; 3]], nf: usize) -> Vec<u32> {
 
 /// The fixed adjacent pairs of the checker (see [`IntersectionChecker`]'s `edge_pairs` and
 /// `cand`) for the triangles `tris` (front faces `0..nf` first), the points `0..num_points`
-/// and the owner face of each node (`u32::MAX` for none).
+/// and the owner face of each node (`u32::MAX` for none), and the triangles at each point.
 fn adjacent_pairs(
     tris: &[[u32; 3]],
     nf: usize,
     num_points: usize,
     owner: &[u32],
-) -> (Vec<EdgePair>, Vec<u32>, Vec<u32>) {
+) -> (Vec<EdgePair>, Vec<u32>, Vec<u32>, Csr<u32>) {
     // the triangles at each point, ascending
     let inc = Csr::from_pairs(
         num_points,
@@ -332,7 +358,7 @@ fn adjacent_pairs(
         }
     }
     cand_start.push(cand.len() as u32);
-    (edge_pairs, cand_start, cand)
+    (edge_pairs, cand_start, cand, inc)
 }
 
 impl IntersectionChecker {
@@ -376,43 +402,71 @@ impl IntersectionChecker {
         }
         let owner: Vec<u32> =
             (0..nn).map(|i| front.node_faces.row(i).first().map_or(u32::MAX, |&f| new_id[f as usize])).collect();
+        let mut owned_start = vec![0u32; nf + 1];
+        for &f in &owner {
+            if f != u32::MAX {
+                owned_start[f as usize + 1] += 1;
+            }
+        }
+        for f in 0..nf {
+            owned_start[f + 1] += owned_start[f];
+        }
+        let mut fill = owned_start.clone();
+        let mut owned = vec![0u32; owned_start[nf] as usize];
+        for (i, &f) in owner.iter().enumerate() {
+            if f != u32::MAX {
+                owned[fill[f as usize] as usize] = i as u32;
+                fill[f as usize] += 1;
+            }
+        }
         let boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&tri_of(&points, *t))).collect();
         // The tree is refitted to the skins and only enumerates pairs and answers box queries:
         // a Morton-order tree does that about as well as an SAH one (same instruction counts
         // for the checks on ONERA M6) and builds several times faster. Its shape changes no
         // result.
         let bvh = Bvh::build_with(&boxes, BuildMethod::Morton).ok();
-        let (edge_pairs, cand_start, cand) = adjacent_pairs(&tris, nf, points.len(), &owner);
+        let (edge_pairs, cand_start, cand, inc) = adjacent_pairs(&tris, nf, points.len(), &owner);
+        let ntris = tris.len();
+        let point_skin: Vec<Aabb> = points.iter().map(|p| Aabb::from_points(&[*p])).collect();
+        let committed_finite = points.iter().all(|p| p.iter().all(|c| c.is_finite()));
         Self {
             num_nodes: nn,
-            num_front_faces: front.num_faces(),
+            num_front_faces: nf,
             old_points: points.clone(),
             points,
             tris,
             orig_tris,
             owner,
+            owned_start,
+            owned,
+            inc,
             bvh,
             proximity,
             flag: Vec::new(),
-            old_boxes: boxes.clone(),
-            boxes,
-            new_boxes: Vec::new(),
-            own_start: Vec::new(),
-            own: Vec::new(),
-            own_box: Vec::new(),
-            face_moves: Vec::new(),
+            node_own: vec![Owned::NONE; nn],
+            face_moves: vec![false; nf],
+            box_tree: vec![Aabb::EMPTY; ntris],
+            box_new: vec![Aabb::EMPTY; ntris],
+            box_swept: vec![Aabb::EMPTY; ntris],
+            box_own: vec![Aabb::EMPTY; ntris],
+            box_stamp: vec![0; ntris],
+            stamp: 0,
             pairs: Vec::new(),
             edge_pairs,
             cand_start,
             cand,
-            skin: Vec::new(),
+            point_skin,
+            skin: boxes,
             skin_pairs: Vec::new(),
+            skins_valid: false,
             violated: Vec::new(),
-            in_violated: Vec::new(),
+            changed: Vec::new(),
+            in_changed: vec![false; ntris],
             skin_rebuilds: [0; 2],
-            node_skin: Vec::new(),
-            near: Vec::new(),
-            own_of_node: Vec::new(),
+            near_mask: vec![0; nn],
+            dirty: Vec::new(),
+            in_dirty: vec![false; nn],
+            committed_finite,
         }
     }
 
@@ -432,12 +486,12 @@ impl IntersectionChecker {
         moving: &[bool],
         stops: &mut Vec<(usize, StopReason)>,
     ) {
-        if !self.prepare_boxes(front, img, moving) {
+        if !self.prepare_nodes(front, img, moving) || self.update_skins(front, moving).is_none() {
+            // the skins no longer hold for these images: rebuild them at the next check
+            self.skins_valid = false;
             return;
         }
-        let Some(skins_changed) = self.update_skins(front, moving) else { return };
-        self.update_near(front, skins_changed);
-        self.collect_pairs();
+        self.collect_pairs(moving);
         self.narrow_phase(front, moving);
         for (i, f) in self.flag.iter().enumerate() {
             match f.load(Ordering::Relaxed) {
@@ -448,89 +502,254 @@ impl IntersectionChecker {
         }
     }
 
-    /// The boxes of a check: every triangle's new box, the moving faces' owned nodes and the
-    /// tree boxes. `false` when the check is skipped (no tree, or an invalid box).
+    /// The per-node data of a check: the images as points, each moving node's segment and
+    /// radius (in `node_own`), the nodes whose `seg_r` left their skin (`violated`) and the
+    /// moving faces. `false` when the check is skipped: no tree, a non-finite committed point,
+    /// or a moving node with a non-finite `seg_r` box (exactly the checks in which a triangle
+    /// of the front or the boundary gets an invalid tree box, e.g. for an infinite image).
     #[inline(never)]
-    fn prepare_boxes(&mut self, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> bool {
+    fn prepare_nodes(&mut self, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> bool {
         let nn = self.num_nodes;
-        let nf = self.num_front_faces;
         self.points[..nn].copy_from_slice(&img[..nn]);
-        self.face_moves.clear();
-        self.face_moves.resize(nf, false);
-        // Boxes of every triangle at its new position (the old ones are kept from the last
-        // commit; a face without a moving node has its old corners, so its old box) and the
-        // tree boxes: a moving face's old ∪ new box grown by its nodes' proximity radius.
-        let ntris = self.tris.len();
-        self.new_boxes.clear();
-        self.new_boxes.resize(ntris, Aabb::EMPTY);
-        // The owned nodes' data is copied in face order, next to the face: the narrow phase
-        // then reads it with the face instead of gathering it by node id.
-        self.own_start.clear();
-        self.own.clear();
-        self.own_box.clear();
-        let owner = &self.owner;
-        for f in 0..nf {
-            let t = self.tris[f];
-            let mv = t.iter().any(|&n| moving[n as usize]);
-            self.face_moves[f] = mv;
-            self.own_start.push(self.own.len() as u32);
-            let mut ob = Aabb::EMPTY;
-            if mv {
-                for &n in &t {
-                    let i = n as usize;
-                    if moving[i] && owner[i] == f as u32 {
-                        let (x, y) = (self.old_points[i], self.points[i]);
-                        let seg = Aabb::from_points(&[x, y]);
-                        let r = self.proximity * front.node_step[i];
-                        let seg_r = seg.inflated(r.max(0.0));
-                        ob = ob.union(&seg_r);
-                        self.own.push(Owned { node: n, x, y, r, seg, seg_r });
-                    }
-                }
-                let nb = Aabb::from_points(&tri_of(&self.points, t));
-                self.boxes[f] = self.old_boxes[f].union(&nb).union(&ob);
-                self.new_boxes[f] = nb;
-            } else {
-                self.boxes[f] = self.old_boxes[f];
-                self.new_boxes[f] = self.old_boxes[f];
-            }
-            self.own_box.push(ob);
-        }
-        for g in nf..ntris {
-            let nb = Aabb::from_points(&tri_of(&self.points, self.tris[g]));
-            self.new_boxes[g] = nb;
-            self.boxes[g] = self.old_boxes[g].union(&nb);
-        }
-        // (the tree of the skins is refitted with valid boxes only: an invalid box, e.g. of a
-        // non-finite image, skips the check as a failed refit always has)
-        if self.bvh.is_none() || !self.boxes.iter().all(Aabb::is_valid) {
+        if self.bvh.is_none() || !self.committed_finite {
             return false;
         }
-        self.own_start.push(self.own.len() as u32);
-        true
+        self.violated.clear();
+        let mut valid = true;
+        for i in 0..nn {
+            if !moving[i] || self.owner[i] == u32::MAX {
+                continue;
+            }
+            let (x, y) = (self.old_points[i], self.points[i]);
+            let seg = Aabb::from_points(&[x, y]);
+            let r = self.proximity * front.node_step[i];
+            let seg_r = seg.inflated(r.max(0.0));
+            valid &= seg_r.is_valid();
+            if !box_contains(&self.point_skin[i], &seg_r) {
+                self.violated.push(i as u32);
+            }
+            self.node_own[i] = Owned { node: i as u32, x, y, r, seg, seg_r };
+        }
+        let tris = &self.tris;
+        for (f, m) in self.face_moves.iter_mut().enumerate() {
+            let t = tris[f];
+            *m = moving[t[0] as usize] || moving[t[1] as usize] || moving[t[2] as usize];
+        }
+        valid
+    }
+
+    /// A new skin of the moving node `o` (with step `step`): its segment, extended
+    /// [`SKIN_AHEAD`] times ahead, grown by its proximity radius and [`SKIN_MARGIN`] steps
+    /// (`seg_r` itself when that overflows).
+    #[inline]
+    fn node_skin(o: &Owned, step: f64) -> Aabb {
+        let (x, y) = (o.x, o.y);
+        let mut sk = o.seg;
+        sk.grow(&[0, 1, 2].map(|k| y[k] + SKIN_AHEAD * (y[k] - x[k])));
+        let m = o.r.max(0.0) + SKIN_MARGIN * step;
+        let sk = if m.is_finite() { sk.inflated(m.max(0.0)) } else { sk };
+        if sk.is_valid() && box_contains(&sk, &o.seg_r) {
+            sk
+        } else {
+            o.seg_r
+        }
+    }
+
+    /// Brings the skins, the skin list and the near masks up to date with the current check:
+    /// afterwards every moving node's `seg_r` lies in its skin, every triangle's skin is the
+    /// union of its corners', `skin_pairs` holds every unordered pair of triangles sharing no
+    /// vertex whose skins overlap, once each, and the near masks match the skins.
+    ///
+    /// A moving node whose `seg_r` left its skin gets a new one ([`Self::node_skin`]); the
+    /// triangles at it get new skins, their old pairs are dropped and their new ones are the
+    /// triangles whose skins overlap the new skin (a query of the refitted skin tree; a pair
+    /// of two changed triangles is added from the smaller id). Pairs of two unchanged
+    /// triangles keep their membership. Many changed triangles (or the first check) rebuild
+    /// everything instead, every node's skin included. Only closed-box comparisons decide: no
+    /// pair is missed. `None` when the tree cannot take the skins (the check is skipped).
+    #[inline(never)]
+    fn update_skins(&mut self, front: &Front, moving: &[bool]) -> Option<()> {
+        let nn = self.num_nodes;
+        let ntris = self.tris.len();
+        let full = if !self.skins_valid {
+            true
+        } else {
+            if self.violated.is_empty() {
+                return Some(());
+            }
+            self.changed.clear();
+            for &i in &self.violated {
+                for &f in self.inc.row(i as usize) {
+                    if !self.in_changed[f as usize] {
+                        self.in_changed[f as usize] = true;
+                        self.changed.push(f);
+                    }
+                }
+            }
+            let full = self.changed.len() * FULL_REBUILD_DIVISOR > ntris;
+            if full {
+                for &f in &self.changed {
+                    self.in_changed[f as usize] = false;
+                }
+            }
+            full
+        };
+        let (tris, point_skin) = (&self.tris, &mut self.point_skin);
+        let triangle_skin =
+            |ps: &[Aabb], t: [u32; 3]| ps[t[0] as usize].union(&ps[t[1] as usize]).union(&ps[t[2] as usize]);
+        if full {
+            for i in 0..nn {
+                point_skin[i] = if moving[i] && self.owner[i] != u32::MAX {
+                    Self::node_skin(&self.node_own[i], front.node_step[i])
+                } else {
+                    Aabb::from_points(&[self.old_points[i]])
+                };
+            }
+            for (s, t) in self.skin.iter_mut().zip(tris) {
+                *s = triangle_skin(point_skin, *t);
+            }
+            let bvh = self.bvh.as_mut()?;
+            bvh.refit(&self.skin).ok()?;
+            self.skin_rebuilds[0] += 1;
+            let pairs = &mut self.skin_pairs;
+            pairs.clear();
+            bvh.for_each_overlapping_pair(|a, b| {
+                if !share_vertex(tris[a as usize], tris[b as usize]) {
+                    pairs.push((a, b));
+                }
+            });
+            for i in 0..nn {
+                self.near_mask[i] = self.mask_of(i);
+            }
+            self.skins_valid = true;
+            return Some(());
+        }
+        for &i in &self.violated {
+            let i = i as usize;
+            point_skin[i] = Self::node_skin(&self.node_own[i], front.node_step[i]);
+        }
+        for &f in &self.changed {
+            self.skin[f as usize] = triangle_skin(point_skin, tris[f as usize]);
+        }
+        let bvh = self.bvh.as_mut()?;
+        bvh.refit(&self.skin).ok()?;
+        self.skin_rebuilds[1] += 1;
+        let in_c = &self.in_changed;
+        self.skin_pairs.retain(|&(a, b)| !in_c[a as usize] && !in_c[b as usize]);
+        for &f in &self.changed {
+            let tf = tris[f as usize];
+            let pairs = &mut self.skin_pairs;
+            bvh.query_aabb(&self.skin[f as usize], |g| {
+                if g != f && (!in_c[g as usize] || f < g) && !share_vertex(tf, tris[g as usize]) {
+                    pairs.push((f, g));
+                }
+            });
+        }
+        // the masks to redo: the violated nodes' rows, and the rows holding a changed triangle
+        // (`cand` rows are triangles sharing a vertex with the owner face)
+        self.dirty.clear();
+        for &i in &self.violated {
+            if !self.in_dirty[i as usize] {
+                self.in_dirty[i as usize] = true;
+                self.dirty.push(i);
+            }
+        }
+        let nf = self.num_front_faces;
+        for &g in &self.changed {
+            for &c in &self.tris[g as usize] {
+                for &h in self.inc.row(c as usize) {
+                    if (h as usize) < nf {
+                        let h = h as usize;
+                        for &i in &self.owned[self.owned_start[h] as usize..self.owned_start[h + 1] as usize] {
+                            if !self.in_dirty[i as usize] {
+                                self.in_dirty[i as usize] = true;
+                                self.dirty.push(i);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for k in 0..self.dirty.len() {
+            let i = self.dirty[k] as usize;
+            self.near_mask[i] = self.mask_of(i);
+            self.in_dirty[i] = false;
+        }
+        for &f in &self.changed {
+            self.in_changed[f as usize] = false;
+        }
+        Some(())
+    }
+
+    /// The near mask of node `i` for the current skins.
+    #[inline]
+    fn mask_of(&self, i: usize) -> u64 {
+        let ns = &self.point_skin[i];
+        let row = &self.cand[self.cand_start[i] as usize..self.cand_start[i + 1] as usize];
+        let mut m = 0u64;
+        for (j, &g) in row.iter().take(64).enumerate() {
+            if ns.overlaps(&self.skin[g as usize]) {
+                m |= 1 << j;
+            }
+        }
+        m
+    }
+
+    /// The boxes of triangle `f` in the current check into `box_*` (see there), unless
+    /// already there.
+    #[inline]
+    fn face_boxes(&mut self, f: usize, moving: &[bool]) {
+        if self.box_stamp[f] == self.stamp {
+            return;
+        }
+        self.box_stamp[f] = self.stamp;
+        let t = self.tris[f];
+        let nb = Aabb::from_points(&tri_of(&self.points, t));
+        let mut ob = Aabb::EMPTY;
+        let sw = if f < self.num_front_faces && !self.face_moves[f] {
+            nb
+        } else {
+            if f < self.num_front_faces {
+                for &n in &self.owned[self.owned_start[f] as usize..self.owned_start[f + 1] as usize] {
+                    if moving[n as usize] {
+                        ob = ob.union(&self.node_own[n as usize].seg_r);
+                    }
+                }
+            }
+            Aabb::from_points(&tri_of(&self.old_points, t)).union(&nb)
+        };
+        self.box_new[f] = nb;
+        self.box_swept[f] = sw;
+        self.box_own[f] = ob;
+        self.box_tree[f] = sw.union(&ob);
     }
 
     /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
-    /// `pairs`, and the index in `own` of each owned node.
+    /// `pairs`.
     #[inline(never)]
-    fn collect_pairs(&mut self) {
-        let nn = self.num_nodes;
+    fn collect_pairs(&mut self, moving: &[bool]) {
         let nf = self.num_front_faces;
-        self.own_of_node.clear();
-        self.own_of_node.resize(nn, u32::MAX);
-        for (k, o) in self.own.iter().enumerate() {
-            self.own_of_node[o.node as usize] = k as u32;
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.box_stamp.iter_mut().for_each(|s| *s = u32::MAX);
+            self.stamp = 1;
         }
-        let (face_moves, boxes) = (&self.face_moves, &self.boxes);
-        let pairs = &mut self.pairs;
-        pairs.clear();
-        pairs.extend(self.skin_pairs.iter().copied().filter(|&(a, b)| {
-            ((a as usize) < nf && face_moves[a as usize] || (b as usize) < nf && face_moves[b as usize])
-                && boxes[a as usize].overlaps(&boxes[b as usize])
-        }));
+        self.pairs.clear();
+        for k in 0..self.skin_pairs.len() {
+            let (a, b) = self.skin_pairs[k];
+            let (a, b) = (a as usize, b as usize);
+            if !(a < nf && self.face_moves[a] || b < nf && self.face_moves[b]) {
+                continue;
+            }
+            self.face_boxes(a, moving);
+            self.face_boxes(b, moving);
+            if self.box_tree[a].overlaps(&self.box_tree[b]) {
+                self.pairs.push((a as u32, b as u32));
+            }
+        }
     }
 
-    /// The exact tests of a check (fixed lists, `near`, `pairs`) into `flag`.
+    /// The exact tests of a check (fixed lists, the near masks, `pairs`) into `flag`.
     #[inline(never)]
     fn narrow_phase(&mut self, front: &Front, moving: &[bool]) {
         let nn = self.num_nodes;
@@ -538,15 +757,20 @@ impl IntersectionChecker {
         self.flag.clear();
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
-        let (new_boxes, old_boxes, flag, face_moves) = (&self.new_boxes, &self.old_boxes, &self.flag, &self.face_moves);
-        let (own_start, own, own_box) = (&self.own_start, &self.own, &self.own_box);
+        let (flag, face_moves) = (&self.flag, &self.face_moves);
+        let (box_new, box_swept, box_own) = (&self.box_new, &self.box_swept, &self.box_own);
+        let (owned_start, owned, node_own) = (&self.owned_start, &self.owned, &self.node_own);
         let raise = |i: usize, v: u8| {
             flag[i].fetch_max(v, Ordering::Relaxed);
         };
         // the node tests of the moving node `o` against triangle g (not containing it)
         let node_test = |o: &Owned, g: usize| {
-            let (new_box, old_box) = (&new_boxes[g], &old_boxes[g]);
-            if !o.seg_r.overlaps(new_box) && !o.seg.overlaps(old_box) {
+            let tg = tris[g];
+            let new_g = tri_of(pts, tg);
+            let old_g = tri_of(old, tg);
+            let new_box = Aabb::from_points(&new_g);
+            let old_box = Aabb::from_points(&old_g);
+            if !o.seg_r.overlaps(&new_box) && !o.seg.overlaps(&old_box) {
                 return;
             }
             let i = o.node as usize;
@@ -554,13 +778,10 @@ impl IntersectionChecker {
             if fl == 2 {
                 return;
             }
-            let tg = tris[g];
             let (x, y, r, seg_box) = (o.x, o.y, o.r, o.seg);
-            let new_g = tri_of(pts, tg);
-            let old_g = tri_of(old, tg);
             // box prefilters (closed boxes: exact, never reject a real contact)
-            if (seg_box.overlaps(new_box) && segment_intersects_triangle(&x, &y, &new_g[0], &new_g[1], &new_g[2]))
-                || (seg_box.overlaps(old_box) && segment_intersects_triangle(&x, &y, &old_g[0], &old_g[1], &old_g[2]))
+            if (seg_box.overlaps(&new_box) && segment_intersects_triangle(&x, &y, &new_g[0], &new_g[1], &new_g[2]))
+                || (seg_box.overlaps(&old_box) && segment_intersects_triangle(&x, &y, &old_g[0], &old_g[1], &old_g[2]))
             {
                 raise(i, 2);
                 return;
@@ -575,48 +796,43 @@ impl IntersectionChecker {
         };
         // node tests of face f's owned moving nodes against triangle g
         let node_tests = |f: usize, g: usize| {
-            if f >= nf || own_start[f] == own_start[f + 1] {
-                return;
-            }
             let tg = tris[g];
-            for o in &own[own_start[f] as usize..own_start[f + 1] as usize] {
-                if !tg.contains(&o.node) {
-                    node_test(o, g);
+            for &n in &owned[owned_start[f] as usize..owned_start[f + 1] as usize] {
+                if moving[n as usize] && !tg.contains(&n) {
+                    node_test(&node_own[n as usize], g);
                 }
             }
         };
-        // a moved pair sharing an edge (or more) meets improperly: stop the moving nodes of
-        // its moving faces
-        let tri_tri = |a: usize, b: usize, shared: usize| {
-            let (ta, tb) = (tris[a], tris[b]);
-            if new_boxes[a].overlaps(&new_boxes[b]) && triangles_meet_improperly(pts, ta, tb, shared) {
-                for f in [a, b] {
-                    if f < nf && face_moves[f] {
-                        for &n in &tris[f] {
-                            if moving[n as usize] {
-                                raise(n as usize, 2);
-                            }
+        // a moved pair meeting improperly: stop the moving nodes of its moving faces
+        let stop_pair = |a: usize, b: usize| {
+            for f in [a, b] {
+                if f < nf && face_moves[f] {
+                    for &n in &tris[f] {
+                        if moving[n as usize] {
+                            raise(n as usize, 2);
                         }
                     }
                 }
             }
         };
-        // a pair from the tree (sharing no vertex)
+        // a pair from the tree (sharing no vertex); its boxes are those of `collect_pairs`
         let pair_test = |a: usize, b: usize| {
-            tri_tri(a, b, 0);
+            if box_new[a].overlaps(&box_new[b]) && triangles_meet_improperly(pts, tris[a], tris[b], 0) {
+                stop_pair(a, b);
+            }
             // conservative box prefilter (closed boxes), then the exact tests
             // a node test of g needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, and
-            // seg ⊂ seg_r ⊂ own_box: both imply that `own_box` meets the union of g's boxes
-            if a < nf && own_start[a] != own_start[a + 1] && own_box[a].overlaps(&old_boxes[b].union(&new_boxes[b])) {
+            // seg ⊂ seg_r ⊂ own box: both imply that the own box meets g's swept box
+            if a < nf && box_own[a].overlaps(&box_swept[b]) {
                 node_tests(a, b);
             }
-            if b < nf && own_start[b] != own_start[b + 1] && own_box[b].overlaps(&old_boxes[a].union(&new_boxes[a])) {
+            if b < nf && box_own[b].overlaps(&box_swept[a]) {
                 node_tests(b, a);
             }
         };
         // The adjacent pairs, from the fixed lists: the same tests as for the tree's pairs.
         // Two triangles sharing two vertices have overlapping new boxes (both contain those
-        // points): the box gate of `tri_tri` always passes and is left out.
+        // points): the box gate of the tree's pairs always passes and is left out.
         self.edge_pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
             for e in chunk {
                 let (a, b) = (e.a as usize, e.b as usize);
@@ -631,25 +847,24 @@ impl IntersectionChecker {
                     triangles_meet_improperly(pts, tris[a], tris[b], e.shared as usize)
                 };
                 if meet {
-                    for f in [a, b] {
-                        if f < nf && face_moves[f] {
-                            for &n in &tris[f] {
-                                if moving[n as usize] {
-                                    raise(n as usize, 2);
-                                }
-                            }
-                        }
-                    }
+                    stop_pair(a, b);
                 }
             }
         });
-        let own_of_node = &self.own_of_node;
-        self.near.par_chunks(PAIR_CHUNK).for_each(|chunk| {
-            for &(i, g) in chunk {
-                let k = own_of_node[i as usize];
-                if k != u32::MAX {
-                    node_test(&own[k as usize], g as usize);
-                }
+        let (cand_start, cand, near_mask, owner) = (&self.cand_start, &self.cand, &self.near_mask, &self.owner);
+        (0..nn).into_par_iter().with_min_len(PAIR_CHUNK).for_each(|i| {
+            if !moving[i] || owner[i] == u32::MAX {
+                return;
+            }
+            let row = &cand[cand_start[i] as usize..cand_start[i + 1] as usize];
+            let mut m = near_mask[i];
+            while m != 0 {
+                let j = m.trailing_zeros() as usize;
+                m &= m - 1;
+                node_test(&node_own[i], row[j] as usize);
+            }
+            for &g in row.iter().skip(64) {
+                node_test(&node_own[i], g as usize);
             }
         });
         self.pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
@@ -659,155 +874,16 @@ impl IntersectionChecker {
         });
     }
 
-    /// Brings the skins and the skin list up to date with the tree boxes `boxes` (all valid):
-    /// afterwards every box lies in its skin, and `skin_pairs` holds every unordered pair
-    /// of triangles sharing no vertex whose skins overlap, once each.
-    ///
-    /// A triangle whose box left its skin gets a new skin, its box inflated by
-    /// [`SKIN_MARGIN`] steps of its moving corners after reaching [`SKIN_AHEAD`] steps ahead
-    /// along their segments. Its old pairs are dropped and its new ones
-    /// are the triangles whose skins overlap the new skin (a query of the refitted skin tree;
-    /// a pair of two such triangles is added from the smaller id). Pairs of two triangles
-    /// keeping their skins keep their membership. Many leaving triangles (or the first check)
-    /// rebuild everything instead. Only closed-box comparisons decide: no pair is missed.
-    #[inline(never)]
-    fn update_skins(&mut self, front: &Front, moving: &[bool]) -> Option<bool> {
-        let nn = self.num_nodes;
-        let ntris = self.tris.len();
-        let (tris, boxes) = (&self.tris, &self.boxes);
-        let bvh = self.bvh.as_mut()?;
-        let (pts, old) = (&self.points, &self.old_points);
-        let (va, vm) = (SKIN_AHEAD, SKIN_MARGIN);
-        // a new skin: the box, its moving corners' segments extended `SKIN_AHEAD` times ahead,
-        // all grown by `SKIN_MARGIN` steps of its moving corners (an inflation that overflows
-        // gives an invalid box: the box itself is then the skin)
-        let make_skin = |f: usize| -> Aabb {
-            let mut sk = boxes[f];
-            let mut step = 0.0f64;
-            for &v in &tris[f] {
-                let i = v as usize;
-                if i < nn && moving[i] {
-                    // `f64::max` ignores a NaN step
-                    step = step.max(front.node_step[i]);
-                    let (x, y) = (old[i], pts[i]);
-                    sk.grow(&[0, 1, 2].map(|k| y[k] + va * (y[k] - x[k])));
-                }
-            }
-            let m = vm * step;
-            let sk = if m.is_finite() { sk.inflated(m) } else { sk };
-            if sk.is_valid() {
-                sk
-            } else {
-                boxes[f]
-            }
-        };
-        let full = if self.skin.len() != ntris {
-            true
-        } else {
-            self.violated.clear();
-            self.violated
-                .extend((0..ntris as u32).filter(|&f| !box_contains(&self.skin[f as usize], &boxes[f as usize])));
-            if self.violated.is_empty() {
-                return Some(false);
-            }
-            self.violated.len() * FULL_REBUILD_DIVISOR > ntris
-        };
-        if full {
-            self.skin.clear();
-            self.skin.extend((0..ntris).map(make_skin));
-            bvh.refit(&self.skin).ok()?;
-            self.skin_rebuilds[0] += 1;
-            let pairs = &mut self.skin_pairs;
-            pairs.clear();
-            bvh.for_each_overlapping_pair(|a, b| {
-                if !share_vertex(tris[a as usize], tris[b as usize]) {
-                    pairs.push((a, b));
-                }
-            });
-            return Some(true);
-        }
-        self.in_violated.resize(ntris, false);
-        for &f in &self.violated {
-            let f = f as usize;
-            self.skin[f] = make_skin(f);
-            self.in_violated[f] = true;
-        }
-        bvh.refit(&self.skin).ok()?;
-        self.skin_rebuilds[1] += 1;
-        let in_v = &self.in_violated;
-        self.skin_pairs.retain(|&(a, b)| !in_v[a as usize] && !in_v[b as usize]);
-        for &f in &self.violated {
-            let tf = tris[f as usize];
-            let pairs = &mut self.skin_pairs;
-            bvh.query_aabb(&self.skin[f as usize], |g| {
-                if g != f && (!in_v[g as usize] || f < g) && !share_vertex(tf, tris[g as usize]) {
-                    pairs.push((f, g));
-                }
-            });
-        }
-        for &f in &self.violated {
-            self.in_violated[f as usize] = false;
-        }
-        Some(true)
-    }
-
-    /// Brings the node skins and `near` up to date (after [`Self::update_skins`], which says
-    /// whether the triangle skins changed): a moving node whose `seg_r` left its skin gets a
-    /// new one (its segment, extended [`SKIN_AHEAD`] times ahead, grown by its proximity
-    /// radius and [`SKIN_MARGIN`] steps); when any skin changed, `near` is made again from
-    /// the `cand` rows.
-    #[inline(never)]
-    fn update_near(&mut self, front: &Front, skins_changed: bool) {
-        let nn = self.num_nodes;
-        let mut changed = skins_changed;
-        if self.node_skin.len() != nn {
-            self.node_skin.clear();
-            self.node_skin.resize(nn, Aabb::EMPTY);
-            changed = true;
-        }
-        let (va, vm) = (SKIN_AHEAD, SKIN_MARGIN);
-        for o in &self.own {
-            let i = o.node as usize;
-            if box_contains(&self.node_skin[i], &o.seg_r) {
-                continue;
-            }
-            changed = true;
-            let (x, y) = (o.x, o.y);
-            let mut sk = o.seg;
-            sk.grow(&[0, 1, 2].map(|k| y[k] + va * (y[k] - x[k])));
-            let m = o.r.max(0.0) + vm * front.node_step[i];
-            let sk = if m.is_finite() { sk.inflated(m.max(0.0)) } else { sk };
-            self.node_skin[i] = if sk.is_valid() && box_contains(&sk, &o.seg_r) { sk } else { o.seg_r };
-        }
-        if !changed {
-            return;
-        }
-        let (skin, node_skin) = (&self.skin, &self.node_skin);
-        self.near.clear();
-        for i in 0..nn {
-            let ns = &node_skin[i];
-            for &g in &self.cand[self.cand_start[i] as usize..self.cand_start[i + 1] as usize] {
-                if ns.overlaps(&skin[g as usize]) {
-                    self.near.push((i as u32, g));
-                }
-            }
-        }
-    }
-
     /// Called after a layer is committed: the old positions follow the front.
     pub fn commit_layer(&mut self, front: &Front) {
         let nn = self.num_nodes;
-        // The layer loop commits the images of its last check: those boxes are the new ones.
-        let committed_last_check = self.new_boxes.len() == self.tris.len() && self.points[..nn] == front.node_pos[..nn];
-        self.old_points[..nn].copy_from_slice(&front.node_pos[..nn]);
-        if committed_last_check {
-            std::mem::swap(&mut self.old_boxes, &mut self.new_boxes);
-            self.new_boxes.clear();
-            return;
+        // The layer loop commits the images of its last check, which lie in their skins;
+        // other positions invalidate the skins.
+        if self.points[..nn] != front.node_pos[..nn] {
+            self.skins_valid = false;
         }
-        let (old, tris) = (&self.old_points, &self.tris);
-        self.old_boxes.clear();
-        self.old_boxes.extend(tris.iter().map(|t| Aabb::from_points(&tri_of(old, *t))));
+        self.old_points[..nn].copy_from_slice(&front.node_pos[..nn]);
+        self.committed_finite = self.old_points.iter().all(|p| p.iter().all(|c| c.is_finite()));
     }
 
     /// A triangle hierarchy over the committed front and the boundary (for gap rays); its
