@@ -43,7 +43,8 @@ use strata_mesh::geom::{cross, dot, sub};
 use strata_mesh::{Csr, SurfaceMesh};
 use strata_predicates::{orient3d_filtered as orient3d, Sign};
 use strata_spatial::{
-    closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, BuildMethod, Bvh, TriBvh,
+    closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, BuildMethod, Bvh, RefitMap,
+    TriBvh,
 };
 
 use crate::front::{Front, StopReason};
@@ -68,24 +69,23 @@ pub struct IntersectionChecker {
     owned: Vec<u32>,
     /// The triangles (internal ids) at each point.
     inc: Csr<u32>,
-    /// The tree over the triangle skins (refitted when they change).
+    /// The tree over the triangle skins (refitted when they change), and its map for refits
+    /// of a few triangles.
     bvh: Option<Bvh>,
+    refit_map: RefitMap,
     proximity: f64,
     /// Per-node result of the last check (0 none, 2 intersection, 1 proximity).
     flag: Vec<AtomicU8>,
-    /// Per node its segment data in the current check (set for the moving nodes with an owner).
-    node_own: Vec<Owned>,
-    /// Per front face (internal order): one of its corners moves in the current check.
+    /// Per triangle (internal order): a front face one of whose corners moves in the current
+    /// check.
     face_moves: Vec<bool>,
-    /// The boxes of a triangle in the current check, computed when a listed pair first needs
-    /// them (`box_stamp[f] == stamp`): its tree box `box_tree` (the union of the next three),
-    /// its box at the new position `box_new`, the union `box_swept` of its old and new boxes,
-    /// and `box_own`, the union of its owned moving nodes' `seg_r` boxes (empty when none):
-    /// a pair whose `box_own` misses the other triangle's `box_swept` has no node test to run.
+    /// Per point its box in the current check: a moving node's `seg_r`, another point's
+    /// position (set for the nodes of triangles).
+    point_box: Vec<Aabb>,
+    /// The tree box of a triangle in the current check, the union of its corners' point boxes
+    /// (it contains the triangle at its old and new position and its owned nodes' `seg_r`),
+    /// computed when a listed pair first needs it (`box_stamp[f] == stamp`).
     box_tree: Vec<Aabb>,
-    box_new: Vec<Aabb>,
-    box_swept: Vec<Aabb>,
-    box_own: Vec<Aabb>,
     box_stamp: Vec<u32>,
     stamp: u32,
     pairs: Vec<(u32, u32)>,
@@ -133,9 +133,6 @@ pub struct IntersectionChecker {
     /// Nodes whose mask is to be recomputed (buffer), and their marks.
     dirty: Vec<u32>,
     in_dirty: Vec<bool>,
-    /// Every committed point is finite (otherwise the checks are skipped, as an invalid box
-    /// always made them).
-    committed_finite: bool,
 }
 
 /// A new skin of a node contains its moving position this many of its current steps ahead
@@ -189,10 +186,14 @@ struct Owned {
     seg_r: Aabb,
 }
 
-impl Owned {
-    /// A placeholder (a node not moving in the current check).
-    const NONE: Owned =
-        Owned { node: u32::MAX, x: [0.0; 3], y: [0.0; 3], r: 0.0, seg: Aabb::EMPTY, seg_r: Aabb::EMPTY };
+/// The segment data of the moving node `i` (committed positions `old`, images `pts`, steps
+/// `step`, proximity factor `prox`).
+#[inline]
+fn owned_at(old: &[[f64; 3]], pts: &[[f64; 3]], step: &[f64], prox: f64, i: usize) -> Owned {
+    let (x, y) = (old[i], pts[i]);
+    let seg = Aabb::from_points(&[x, y]);
+    let r = prox * step[i];
+    Owned { node: i as u32, x, y, r, seg, seg_r: seg.inflated(r.max(0.0)) }
 }
 
 /// Candidate pairs per parallel task of the narrow phase.
@@ -425,10 +426,10 @@ impl IntersectionChecker {
         // for the checks on ONERA M6) and builds several times faster. Its shape changes no
         // result.
         let bvh = Bvh::build_with(&boxes, BuildMethod::Morton).ok();
+        let refit_map = bvh.as_ref().map(Bvh::refit_map).unwrap_or_default();
         let (edge_pairs, cand_start, cand, inc) = adjacent_pairs(&tris, nf, points.len(), &owner);
         let ntris = tris.len();
         let point_skin: Vec<Aabb> = points.iter().map(|p| Aabb::from_points(&[*p])).collect();
-        let committed_finite = points.iter().all(|p| p.iter().all(|c| c.is_finite()));
         Self {
             num_nodes: nn,
             num_front_faces: nf,
@@ -441,14 +442,12 @@ impl IntersectionChecker {
             owned,
             inc,
             bvh,
+            refit_map,
             proximity,
             flag: Vec::new(),
-            node_own: vec![Owned::NONE; nn],
-            face_moves: vec![false; nf],
+            face_moves: vec![false; ntris],
+            point_box: point_skin.clone(),
             box_tree: vec![Aabb::EMPTY; ntris],
-            box_new: vec![Aabb::EMPTY; ntris],
-            box_swept: vec![Aabb::EMPTY; ntris],
-            box_own: vec![Aabb::EMPTY; ntris],
             box_stamp: vec![0; ntris],
             stamp: 0,
             pairs: Vec::new(),
@@ -466,7 +465,6 @@ impl IntersectionChecker {
             near_mask: vec![0; nn],
             dirty: Vec::new(),
             in_dirty: vec![false; nn],
-            committed_finite,
         }
     }
 
@@ -491,7 +489,7 @@ impl IntersectionChecker {
             self.skins_valid = false;
             return;
         }
-        self.collect_pairs(moving);
+        self.collect_pairs();
         self.narrow_phase(front, moving);
         for (i, f) in self.flag.iter().enumerate() {
             match f.load(Ordering::Relaxed) {
@@ -502,40 +500,60 @@ impl IntersectionChecker {
         }
     }
 
-    /// The per-node data of a check: the images as points, each moving node's segment and
-    /// radius (in `node_own`), the nodes whose `seg_r` left their skin (`violated`) and the
-    /// moving faces. `false` when the check is skipped: no tree, a non-finite committed point,
-    /// or a moving node with a non-finite `seg_r` box (exactly the checks in which a triangle
+    /// The per-node data of a check: the images as points, the nodes whose box left their
+    /// skin (`violated`: a moving node's `seg_r`, another node's committed position) and the
+    /// moving faces. `false` when the check is skipped: no tree, or a node of a triangle with a
+    /// non-finite committed position or (moving) `seg_r` box (the checks in which a triangle
     /// of the front or the boundary gets an invalid tree box, e.g. for an infinite image).
     #[inline(never)]
     fn prepare_nodes(&mut self, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> bool {
         let nn = self.num_nodes;
         self.points[..nn].copy_from_slice(&img[..nn]);
-        if self.bvh.is_none() || !self.committed_finite {
+        if self.bvh.is_none() {
             return false;
         }
         self.violated.clear();
         let mut valid = true;
+        let (old, pts, step, prox) = (&self.old_points, &self.points, &front.node_step, self.proximity);
         for i in 0..nn {
-            if !moving[i] || self.owner[i] == u32::MAX {
+            if self.owner[i] == u32::MAX {
                 continue;
             }
-            let (x, y) = (self.old_points[i], self.points[i]);
-            let seg = Aabb::from_points(&[x, y]);
-            let r = self.proximity * front.node_step[i];
-            let seg_r = seg.inflated(r.max(0.0));
-            valid &= seg_r.is_valid();
-            if !box_contains(&self.point_skin[i], &seg_r) {
+            let inside = if moving[i] {
+                let seg_r = owned_at(old, pts, step, prox, i).seg_r;
+                valid &= seg_r.is_valid();
+                self.point_box[i] = seg_r;
+                box_contains(&self.point_skin[i], &seg_r)
+            } else {
+                let x = &old[i];
+                valid &= x.iter().all(|c| c.is_finite());
+                self.point_box[i] = Aabb { min: *x, max: *x };
+                self.point_skin[i].contains_point(x)
+            };
+            if !inside {
                 self.violated.push(i as u32);
             }
-            self.node_own[i] = Owned { node: i as u32, x, y, r, seg, seg_r };
         }
-        let tris = &self.tris;
-        for (f, m) in self.face_moves.iter_mut().enumerate() {
+        let (tris, nf) = (&self.tris, self.num_front_faces);
+        for (f, m) in self.face_moves[..nf].iter_mut().enumerate() {
             let t = tris[f];
             *m = moving[t[0] as usize] || moving[t[1] as usize] || moving[t[2] as usize];
         }
         valid
+    }
+
+    /// The skin of node `i` for the current check: [`Self::node_skin`] of its segment when it
+    /// moves, its committed position otherwise.
+    #[inline]
+    fn new_point_skin(&self, front: &Front, moving: &[bool], i: usize) -> Aabb {
+        if moving[i] {
+            Self::node_skin(
+                &owned_at(&self.old_points, &self.points, &front.node_step, self.proximity, i),
+                front.node_step[i],
+            )
+        } else {
+            Aabb::from_points(&[self.old_points[i]])
+        }
     }
 
     /// A new skin of the moving node `o` (with step `step`): its segment, extended
@@ -594,17 +612,13 @@ impl IntersectionChecker {
             }
             full
         };
-        let (tris, point_skin) = (&self.tris, &mut self.point_skin);
         let triangle_skin =
             |ps: &[Aabb], t: [u32; 3]| ps[t[0] as usize].union(&ps[t[1] as usize]).union(&ps[t[2] as usize]);
         if full {
             for i in 0..nn {
-                point_skin[i] = if moving[i] && self.owner[i] != u32::MAX {
-                    Self::node_skin(&self.node_own[i], front.node_step[i])
-                } else {
-                    Aabb::from_points(&[self.old_points[i]])
-                };
+                self.point_skin[i] = self.new_point_skin(front, moving, i);
             }
+            let (tris, point_skin) = (&self.tris, &self.point_skin);
             for (s, t) in self.skin.iter_mut().zip(tris) {
                 *s = triangle_skin(point_skin, *t);
             }
@@ -624,15 +638,16 @@ impl IntersectionChecker {
             self.skins_valid = true;
             return Some(());
         }
-        for &i in &self.violated {
-            let i = i as usize;
-            point_skin[i] = Self::node_skin(&self.node_own[i], front.node_step[i]);
+        for k in 0..self.violated.len() {
+            let i = self.violated[k] as usize;
+            self.point_skin[i] = self.new_point_skin(front, moving, i);
         }
+        let (tris, point_skin) = (&self.tris, &self.point_skin);
         for &f in &self.changed {
             self.skin[f as usize] = triangle_skin(point_skin, tris[f as usize]);
         }
         let bvh = self.bvh.as_mut()?;
-        bvh.refit(&self.skin).ok()?;
+        bvh.refit_some(&mut self.refit_map, &self.changed, &self.skin).ok()?;
         self.skin_rebuilds[1] += 1;
         let in_c = &self.in_changed;
         self.skin_pairs.retain(|&(a, b)| !in_c[a as usize] && !in_c[b as usize]);
@@ -695,40 +710,18 @@ impl IntersectionChecker {
         m
     }
 
-    /// The boxes of triangle `f` in the current check into `box_*` (see there), unless
-    /// already there.
+    /// The tree box of triangle `f` in the current check into `box_tree`.
     #[inline]
-    fn face_boxes(&mut self, f: usize, moving: &[bool]) {
-        if self.box_stamp[f] == self.stamp {
-            return;
-        }
+    fn face_box(&mut self, f: usize) {
         self.box_stamp[f] = self.stamp;
-        let t = self.tris[f];
-        let nb = Aabb::from_points(&tri_of(&self.points, t));
-        let mut ob = Aabb::EMPTY;
-        let sw = if f < self.num_front_faces && !self.face_moves[f] {
-            nb
-        } else {
-            if f < self.num_front_faces {
-                for &n in &self.owned[self.owned_start[f] as usize..self.owned_start[f + 1] as usize] {
-                    if moving[n as usize] {
-                        ob = ob.union(&self.node_own[n as usize].seg_r);
-                    }
-                }
-            }
-            Aabb::from_points(&tri_of(&self.old_points, t)).union(&nb)
-        };
-        self.box_new[f] = nb;
-        self.box_swept[f] = sw;
-        self.box_own[f] = ob;
-        self.box_tree[f] = sw.union(&ob);
+        let (t, pb) = (self.tris[f], &self.point_box);
+        self.box_tree[f] = pb[t[0] as usize].union(&pb[t[1] as usize]).union(&pb[t[2] as usize]);
     }
 
     /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
     /// `pairs`.
     #[inline(never)]
-    fn collect_pairs(&mut self, moving: &[bool]) {
-        let nf = self.num_front_faces;
+    fn collect_pairs(&mut self) {
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
             self.box_stamp.iter_mut().for_each(|s| *s = u32::MAX);
@@ -738,11 +731,15 @@ impl IntersectionChecker {
         for k in 0..self.skin_pairs.len() {
             let (a, b) = self.skin_pairs[k];
             let (a, b) = (a as usize, b as usize);
-            if !(a < nf && self.face_moves[a] || b < nf && self.face_moves[b]) {
+            if !(self.face_moves[a] || self.face_moves[b]) {
                 continue;
             }
-            self.face_boxes(a, moving);
-            self.face_boxes(b, moving);
+            if self.box_stamp[a] != self.stamp {
+                self.face_box(a);
+            }
+            if self.box_stamp[b] != self.stamp {
+                self.face_box(b);
+            }
             if self.box_tree[a].overlaps(&self.box_tree[b]) {
                 self.pairs.push((a as u32, b as u32));
             }
@@ -758,8 +755,10 @@ impl IntersectionChecker {
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
         let (flag, face_moves) = (&self.flag, &self.face_moves);
-        let (box_new, box_swept, box_own) = (&self.box_new, &self.box_swept, &self.box_own);
-        let (owned_start, owned, node_own) = (&self.owned_start, &self.owned, &self.node_own);
+        let point_box = &self.point_box;
+        let (owned_start, owned) = (&self.owned_start, &self.owned);
+        let (step, prox) = (&front.node_step, self.proximity);
+        let own_of = |i: usize| owned_at(old, pts, step, prox, i);
         let raise = |i: usize, v: u8| {
             flag[i].fetch_max(v, Ordering::Relaxed);
         };
@@ -799,7 +798,7 @@ impl IntersectionChecker {
             let tg = tris[g];
             for &n in &owned[owned_start[f] as usize..owned_start[f + 1] as usize] {
                 if moving[n as usize] && !tg.contains(&n) {
-                    node_test(&node_own[n as usize], g);
+                    node_test(&own_of(n as usize), g);
                 }
             }
         };
@@ -815,18 +814,32 @@ impl IntersectionChecker {
                 }
             }
         };
-        // a pair from the tree (sharing no vertex); its boxes are those of `collect_pairs`
+        // the union of the `seg_r` boxes of face f's owned moving nodes (empty for none)
+        let own_box = |f: usize| {
+            let mut ob = Aabb::EMPTY;
+            if f < nf {
+                for &n in &owned[owned_start[f] as usize..owned_start[f + 1] as usize] {
+                    if moving[n as usize] {
+                        ob = ob.union(&point_box[n as usize]);
+                    }
+                }
+            }
+            ob
+        };
+        // a pair from the tree (sharing no vertex)
         let pair_test = |a: usize, b: usize| {
-            if box_new[a].overlaps(&box_new[b]) && triangles_meet_improperly(pts, tris[a], tris[b], 0) {
+            let (na, nb) = (Aabb::from_points(&tri_of(pts, tris[a])), Aabb::from_points(&tri_of(pts, tris[b])));
+            if na.overlaps(&nb) && triangles_meet_improperly(pts, tris[a], tris[b], 0) {
                 stop_pair(a, b);
             }
             // conservative box prefilter (closed boxes), then the exact tests
             // a node test of g needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, and
             // seg ⊂ seg_r ⊂ own box: both imply that the own box meets g's swept box
-            if a < nf && box_own[a].overlaps(&box_swept[b]) {
+            let swept = |g: usize, ng: &Aabb| Aabb::from_points(&tri_of(old, tris[g])).union(ng);
+            if a < nf && own_box(a).overlaps(&swept(b, &nb)) {
                 node_tests(a, b);
             }
-            if b < nf && box_own[b].overlaps(&box_swept[a]) {
+            if b < nf && own_box(b).overlaps(&swept(a, &na)) {
                 node_tests(b, a);
             }
         };
@@ -858,13 +871,17 @@ impl IntersectionChecker {
             }
             let row = &cand[cand_start[i] as usize..cand_start[i + 1] as usize];
             let mut m = near_mask[i];
+            if m == 0 && row.len() <= 64 {
+                return;
+            }
+            let o = own_of(i);
             while m != 0 {
                 let j = m.trailing_zeros() as usize;
                 m &= m - 1;
-                node_test(&node_own[i], row[j] as usize);
+                node_test(&o, row[j] as usize);
             }
             for &g in row.iter().skip(64) {
-                node_test(&node_own[i], g as usize);
+                node_test(&o, g as usize);
             }
         });
         self.pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
@@ -876,14 +893,9 @@ impl IntersectionChecker {
 
     /// Called after a layer is committed: the old positions follow the front.
     pub fn commit_layer(&mut self, front: &Front) {
+        // (the next check finds any committed position outside its node's skin)
         let nn = self.num_nodes;
-        // The layer loop commits the images of its last check, which lie in their skins;
-        // other positions invalidate the skins.
-        if self.points[..nn] != front.node_pos[..nn] {
-            self.skins_valid = false;
-        }
         self.old_points[..nn].copy_from_slice(&front.node_pos[..nn]);
-        self.committed_finite = self.old_points.iter().all(|p| p.iter().all(|c| c.is_finite()));
     }
 
     /// A triangle hierarchy over the committed front and the boundary (for gap rays); its

@@ -170,6 +170,16 @@ pub struct Bvh {
     prim_box: Vec<Aabb>,
 }
 
+/// Parent links and leaf slots of a [`Bvh`], with scratch space, for [`Bvh::refit_some`].
+#[derive(Clone, Debug, Default)]
+pub struct RefitMap {
+    parent: Vec<u32>,
+    leaf_of: Vec<u32>,
+    slot_of: Vec<u32>,
+    marked: Vec<bool>,
+    work: Vec<u32>,
+}
+
 /// Traversal work stack capacity hint.
 const STACK: usize = 64;
 
@@ -399,6 +409,75 @@ impl Bvh {
             };
             self.nodes[i].bb = bb;
         }
+    }
+
+    /// The parent of every node and the leaf slot of every primitive, for
+    /// [`Bvh::refit_some`] (valid for this tree's shape, which refits keep).
+    pub fn refit_map(&self) -> RefitMap {
+        let nn = self.nodes.len();
+        let mut parent = vec![u32::MAX; nn];
+        let mut leaf_of = vec![u32::MAX; self.prim.len()];
+        let mut slot_of = vec![u32::MAX; self.prim.len()];
+        for (i, n) in self.nodes.iter().enumerate() {
+            if n.is_leaf() {
+                for s in n.first as usize..(n.first + n.count) as usize {
+                    leaf_of[self.prim[s] as usize] = i as u32;
+                    slot_of[self.prim[s] as usize] = s as u32;
+                }
+            } else {
+                parent[n.first as usize] = i as u32;
+                parent[n.first as usize + 1] = i as u32;
+            }
+        }
+        RefitMap { parent, leaf_of, slot_of, marked: vec![false; nn], work: Vec::new() }
+    }
+
+    /// [`Bvh::refit`] for a change of the boxes of the primitives `ids` only (`boxes[i]` the
+    /// new box of primitive `i`, the others as last given): only the leaves holding them and
+    /// their ancestors are recomputed, in the same bottom-up order, so the tree is exactly
+    /// the one a full refit gives. `map` is this tree's [`Bvh::refit_map`].
+    ///
+    /// # Errors
+    /// As [`Bvh::refit`] (lengths, or an invalid box among `ids`; the tree is then left
+    /// unchanged), and [`SpatialError::LengthMismatch`] for a map of another tree.
+    pub fn refit_some(&mut self, map: &mut RefitMap, ids: &[u32], boxes: &[Aabb]) -> Result<(), SpatialError> {
+        if boxes.len() != self.prim.len() {
+            return Err(SpatialError::LengthMismatch { expected: self.prim.len(), got: boxes.len() });
+        }
+        if map.parent.len() != self.nodes.len() || map.leaf_of.len() != self.prim.len() {
+            return Err(SpatialError::LengthMismatch { expected: self.nodes.len(), got: map.parent.len() });
+        }
+        for &i in ids {
+            match boxes.get(i as usize) {
+                Some(b) if b.is_valid() => {}
+                _ => return Err(SpatialError::InvalidBox { index: i }),
+            }
+        }
+        map.work.clear();
+        for &i in ids {
+            self.prim_box[map.slot_of[i as usize] as usize] = boxes[i as usize];
+            let mut v = map.leaf_of[i as usize];
+            while v != u32::MAX && !map.marked[v as usize] {
+                map.marked[v as usize] = true;
+                map.work.push(v);
+                v = map.parent[v as usize];
+            }
+        }
+        // children have larger indices than their parent: descending order is bottom-up
+        map.work.sort_unstable_by(|a, b| b.cmp(a));
+        for &v in &map.work {
+            let n = self.nodes[v as usize];
+            let bb = if n.is_leaf() {
+                let s = n.first as usize;
+                self.prim_box[s..s + n.count as usize].iter().fold(Aabb::EMPTY, |a, b| a.union(b))
+            } else {
+                let c = n.first as usize;
+                self.nodes[c].bb.union(&self.nodes[c + 1].bb)
+            };
+            self.nodes[v as usize].bb = bb;
+            map.marked[v as usize] = false;
+        }
+        Ok(())
     }
 
     /// Calls `f(id)` for every primitive whose box overlaps the closed box `q`, in a

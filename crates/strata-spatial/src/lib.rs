@@ -89,7 +89,7 @@ mod self_intersect;
 mod tri_bvh;
 mod tri_tri;
 
-pub use bvh::{Aabb, BuildMethod, Bvh, CLUSTER, MAX_LEAF, NUM_BINS};
+pub use bvh::{Aabb, BuildMethod, Bvh, RefitMap, CLUSTER, MAX_LEAF, NUM_BINS};
 pub use distance::{segment_segment_distance_squared, triangle_distance};
 pub use ray::{closest_point_on_triangle, Closest, Hit};
 pub use seg_tri::{

@@ -387,3 +387,48 @@ fn pair_traversal_matches_brute_force() {
         pts.truncate(pts.len());
     }
 }
+
+/// A refit of some primitives only gives the tree of a full refit: the same root box, pairs
+/// and query answers, over rounds of random subsets of boxes moved (and bad input refused).
+#[test]
+fn partial_refit_matches_the_full_refit() {
+    let mut rng = Rng(29);
+    for &n in &[1usize, 2, 5, 64, 900] {
+        let mut boxes: Vec<Aabb> = (0..n)
+            .map(|_| {
+                let c = [rng.range(0.0, 1.0), rng.range(0.0, 1.0), rng.range(0.0, 1.0)];
+                Aabb::from_points(&[c, [c[0] + rng.range(0.0, 0.05), c[1] + 0.02, c[2] + rng.range(0.0, 0.05)]])
+            })
+            .collect();
+        for m in [BuildMethod::Sah, BuildMethod::Morton, BuildMethod::Hlbvh] {
+            let mut part = Bvh::build_with(&boxes, m).unwrap();
+            let mut full = part.clone();
+            let mut map = part.refit_map();
+            for round in 0..6 {
+                let ids: Vec<u32> =
+                    (0..n as u32).filter(|_| rng.range(0.0, 1.0) < [0.02, 0.3, 1.0][round % 3]).collect();
+                for &i in &ids {
+                    let b = &mut boxes[i as usize];
+                    let d = [rng.range(-0.1, 0.1), rng.range(-0.1, 0.1), rng.range(-0.1, 0.1)];
+                    *b = Aabb { min: [0, 1, 2].map(|k| b.min[k] + d[k]), max: [0, 1, 2].map(|k| b.max[k] + d[k]) };
+                }
+                part.refit_some(&mut map, &ids, &boxes).unwrap();
+                full.refit(&boxes).unwrap();
+                part.check().unwrap();
+                assert_eq!(part.root_aabb(), full.root_aabb(), "{m:?} n {n} round {round}");
+                assert_eq!(part.overlapping_pairs(), full.overlapping_pairs(), "{m:?} n {n} round {round}");
+                assert_eq!(part.overlapping_pairs(), brute_pairs(&boxes));
+                let q = Aabb { min: [0.3; 3], max: [0.6; 3] };
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                part.query_aabb(&q, |i| a.push(i));
+                full.query_aabb(&q, |i| b.push(i));
+                assert_eq!(a, b);
+            }
+            let mut bad = boxes.clone();
+            bad[0].min[0] = f64::NAN;
+            assert!(part.refit_some(&mut map, &[0], &bad).is_err());
+            assert!(part.refit_some(&mut map, &[0], &bad[1..]).is_err());
+            assert_eq!(part.root_aabb(), full.root_aabb(), "a refused refit leaves the tree unchanged");
+        }
+    }
+}
