@@ -1137,27 +1137,83 @@ mod tests {
         assert!(seen.iter().all(|&k| k > 10), "{seen:?}");
     }
 
-    /// Several layers of a front marching on (steady directions and growing steps, a few
-    /// nodes jumping ahead, one layer of much larger steps), each checked twice as the layer
-    /// loop does (all moving nodes, then without the stopped ones) and committed: the checker,
-    /// whose skin list is built once and then updated row by row or rebuilt, stops exactly the
-    /// nodes the all-pairs reference stops at every check.
-    #[test]
-    fn skin_list_matches_the_all_pairs_reference_over_layers() {
-        let s = wall_box_beside_farfield_box(1.3);
-        let walls = [true, false];
+    /// The broad phase of the last check misses nothing: every pair of triangles sharing no
+    /// vertex, one of them a moving front face, whose exact tree boxes (old ∪ new box, with
+    /// the owner's moving nodes' `seg_r`) overlap is a candidate pair, and every node test of a
+    /// `cand` row whose boxes meet has its near bit set. Returns the number of such pairs and
+    /// node tests (brute force over all pairs).
+    fn assert_broad_phase_complete(c: &IntersectionChecker, front: &Front, moving: &[bool]) -> usize {
+        let nf = c.num_front_faces;
+        let (pts, old, tris) = (&c.points, &c.old_points, &c.tris);
+        let seg_r =
+            |i: usize| Aabb::from_points(&[old[i], pts[i]]).inflated((c.proximity * front.node_step[i]).max(0.0));
+        let tree = |f: usize| {
+            let mut b = Aabb::from_points(&tri_of(old, tris[f])).union(&Aabb::from_points(&tri_of(pts, tris[f])));
+            for &n in &tris[f] {
+                if f < nf && moving[n as usize] && c.owner[n as usize] == f as u32 {
+                    b = b.union(&seg_r(n as usize));
+                }
+            }
+            b
+        };
+        let fm = |f: usize| f < nf && tris[f].iter().any(|&n| moving[n as usize]);
+        let got: std::collections::HashSet<(u32, u32)> = c.pairs.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+        let boxes: Vec<Aabb> = (0..tris.len()).map(tree).collect();
+        let mut count = 0;
+        for a in 0..tris.len() {
+            for b in a + 1..tris.len() {
+                if (fm(a) || fm(b)) && !share_vertex(tris[a], tris[b]) && boxes[a].overlaps(&boxes[b]) {
+                    assert!(got.contains(&(a as u32, b as u32)), "missed pair {a} {b}");
+                    count += 1;
+                }
+            }
+        }
+        for i in 0..c.num_nodes {
+            if !moving[i] || c.owner[i] == u32::MAX {
+                continue;
+            }
+            let seg = Aabb::from_points(&[old[i], pts[i]]);
+            let row = &c.cand[c.cand_start[i] as usize..c.cand_start[i + 1] as usize];
+            for (j, &g) in row.iter().enumerate() {
+                let t = tris[g as usize];
+                if seg_r(i).overlaps(&Aabb::from_points(&tri_of(pts, t)))
+                    || seg.overlaps(&Aabb::from_points(&tri_of(old, t)))
+                {
+                    assert!(j >= 64 || c.near_mask[i] >> j & 1 == 1, "missed node test {i} {g}");
+                    count += 1;
+                }
+            }
+        }
+        count
+    }
+
+    /// Several layers of the front of `s` (walls `walls`) marching on from `centre(p)` outwards
+    /// (steady directions and growing steps, a few nodes jumping ahead, one layer of much
+    /// larger steps), each checked twice as the layer loop does (all moving nodes, then
+    /// without the stopped ones) and committed, for `seeds` seeds: the checker, whose skin list
+    /// is built once and then updated row by row or rebuilt, stops exactly the nodes the
+    /// all-pairs reference stops at every check, and its broad phase misses no pair. Returns
+    /// the counts of the outcomes, of the rebuilds and of the broad-phase pairs.
+    fn march_against_the_reference(
+        s: &SurfaceMesh,
+        walls: &[bool],
+        centre: impl Fn([f64; 3]) -> [f64; 3],
+        seeds: u64,
+    ) -> ([usize; 3], [usize; 2], usize) {
         let mut seen = [0usize; 3];
         let mut rebuilds = [0usize; 2];
-        for seed in 0..16u64 {
-            let mut front = Front::build(&s, &walls, 1e-3).unwrap();
+        let mut broad = 0;
+        for seed in 0..seeds {
+            let mut front = Front::build(s, walls, 1e-3).unwrap();
             let nn = front.num_nodes();
-            let mut checker = IntersectionChecker::new(&s, &walls, &front, 0.3);
+            let mut checker = IntersectionChecker::new(s, walls, &front, 0.3);
             let mut rnd = xorshift(seed);
-            // outward from the box centre, jittered
+            // outward from the centre, jittered
             let dir: Vec<[f64; 3]> = (0..nn)
                 .map(|i| {
                     let p = front.node_pos[i];
-                    let d = [0, 1, 2].map(|k| p[k] - 0.5 + 0.3 * (rnd() - 0.5));
+                    let c = centre(p);
+                    let d = [0, 1, 2].map(|k| p[k] - c[k] + 0.3 * (rnd() - 0.5));
                     let l = dot(d, d).sqrt().max(1e-9);
                     d.map(|c| c / l)
                 })
@@ -1186,6 +1242,7 @@ mod tests {
                     let want = brute_force(&checker, &front, &img, &moving);
                     let mut stops = Vec::new();
                     checker.check_layer(&front, &img, &moving, &mut stops);
+                    broad += assert_broad_phase_complete(&checker, &front, &moving);
                     let got = stop_codes(nn, &stops);
                     assert_eq!(got, want, "seed {seed} layer {layer}");
                     for (i, &v) in want.iter().enumerate() {
@@ -1207,8 +1264,37 @@ mod tests {
             rebuilds[0] += checker.skin_rebuilds[0];
             rebuilds[1] += checker.skin_rebuilds[1];
         }
+        (seen, rebuilds, broad)
+    }
+
+    /// A wall box marching out towards a non-wall box (see [`march_against_the_reference`]).
+    #[test]
+    fn skin_list_matches_the_all_pairs_reference_over_layers() {
+        let s = wall_box_beside_farfield_box(1.3);
+        let (seen, rebuilds, broad) = march_against_the_reference(&s, &[true, false], |_| [0.5; 3], 16);
         // every outcome, and both kinds of list update
         assert!(seen.iter().all(|&k| k > 10), "{seen:?} {rebuilds:?}");
         assert!(rebuilds[0] > 16 && rebuilds[1] > 16, "{rebuilds:?}");
+        assert!(broad > 1000, "{broad}");
+    }
+
+    /// Two wall boxes a small gap apart, their fronts marching towards each other (real
+    /// front–front near contacts and crossings): the same as
+    /// [`skin_list_matches_the_all_pairs_reference_over_layers`].
+    #[test]
+    fn skin_list_matches_the_all_pairs_reference_between_facing_fronts() {
+        use strata_mesh::shapes::box_surface;
+        use strata_mesh::VertexId;
+        let mut s = box_surface([0.0; 3], [1.0; 3], 4);
+        let other = box_surface([1.06, 0.1, -0.2], [1.9, 1.1, 0.9], 3);
+        let np = s.points.len() as u32;
+        s.points.extend(&other.points);
+        s.tris.extend(other.tris.iter().map(|t| t.map(|v| VertexId(v.0 + np))));
+        s.tri_patch.extend(other.tri_patch.iter().copied());
+        let centre = |p: [f64; 3]| if p[0] < 1.03 { [0.5; 3] } else { [1.48, 0.6, 0.35] };
+        let (seen, rebuilds, broad) = march_against_the_reference(&s, &[true], centre, 12);
+        assert!(seen.iter().all(|&k| k > 10), "{seen:?} {rebuilds:?}");
+        assert!(rebuilds[0] > 12 && rebuilds[1] > 12, "{rebuilds:?}");
+        assert!(broad > 1000, "{broad}");
     }
 }
