@@ -69,13 +69,10 @@ pub struct IntersectionChecker {
     owned: Vec<u32>,
     /// The triangles (internal ids) at each point.
     inc: Csr<u32>,
-    /// The tree over the cluster skins (refitted when they change), and its map for refits
-    /// of a few clusters. A cluster is [`CLUSTER`] consecutive triangles (internal order, so
-    /// nearby along the Morton curve); its skin is the union of theirs.
+    /// The tree over the triangle skins (refitted when they change), and its map for refits
+    /// of a few triangles.
     bvh: Option<Bvh>,
     refit_map: RefitMap,
-    cluster_skin: Vec<Aabb>,
-    changed_clusters: Vec<u32>,
     proximity: f64,
     /// Per-node result of the last check (0 none, 2 intersection, 1 proximity).
     flag: Vec<AtomicU8>,
@@ -149,12 +146,6 @@ const SKIN_MARGIN: f64 = 1.0;
 /// all skins and the whole list are rebuilt by one self-overlap traversal of the skin tree;
 /// otherwise only the changed triangles' rows are, by one box query each.
 const FULL_REBUILD_DIVISOR: usize = 8;
-
-/// Triangles per cluster of the skin tree (consecutive internal ids): the tree finds the
-/// overlapping clusters, and the triangle skins of two overlapping clusters are compared
-/// pairwise. Mesh neighbours (whose skins always overlap) mostly fall in one cluster or two
-/// adjacent ones, so this is much cheaper than descending a tree to single triangles.
-const CLUSTER: usize = 8;
 
 /// `inner ⊂ outer` (closed boxes).
 #[inline]
@@ -434,9 +425,7 @@ impl IntersectionChecker {
         // a Morton-order tree does that about as well as an SAH one (same instruction counts
         // for the checks on ONERA M6) and builds several times faster. Its shape changes no
         // result.
-        let cluster_skin: Vec<Aabb> =
-            boxes.chunks(CLUSTER).map(|c| c.iter().fold(Aabb::EMPTY, |a, b| a.union(b))).collect();
-        let bvh = Bvh::build_with(&cluster_skin, BuildMethod::Morton).ok();
+        let bvh = Bvh::build_with(&boxes, BuildMethod::Morton).ok();
         let refit_map = bvh.as_ref().map(Bvh::refit_map).unwrap_or_default();
         let (edge_pairs, cand_start, cand, inc) = adjacent_pairs(&tris, nf, points.len(), &owner);
         let ntris = tris.len();
@@ -454,8 +443,6 @@ impl IntersectionChecker {
             inc,
             bvh,
             refit_map,
-            cluster_skin,
-            changed_clusters: Vec::new(),
             proximity,
             flag: Vec::new(),
             face_moves: vec![false; ntris],
@@ -635,39 +622,14 @@ impl IntersectionChecker {
             for (s, t) in self.skin.iter_mut().zip(tris) {
                 *s = triangle_skin(point_skin, *t);
             }
-            for (cs, c) in self.cluster_skin.iter_mut().zip(self.skin.chunks(CLUSTER)) {
-                *cs = c.iter().fold(Aabb::EMPTY, |a, b| a.union(b));
-            }
             let bvh = self.bvh.as_mut()?;
-            bvh.refit(&self.cluster_skin).ok()?;
+            bvh.refit(&self.skin).ok()?;
             self.skin_rebuilds[0] += 1;
-            let (skin, pairs) = (&self.skin, &mut self.skin_pairs);
+            let pairs = &mut self.skin_pairs;
             pairs.clear();
-            // pairs inside a cluster, then across overlapping clusters
-            for c in 0..self.cluster_skin.len() {
-                let (s, e) = (c * CLUSTER, ((c + 1) * CLUSTER).min(ntris));
-                for a in s..e {
-                    for b in a + 1..e {
-                        if skin[a].overlaps(&skin[b]) && !share_vertex(tris[a], tris[b]) {
-                            pairs.push((a as u32, b as u32));
-                        }
-                    }
-                }
-            }
-            let cluster_skin = &self.cluster_skin;
-            bvh.for_each_overlapping_pair(|c, d| {
-                let (c, d) = (c as usize, d as usize);
-                let (sd, ed) = (d * CLUSTER, ((d + 1) * CLUSTER).min(ntris));
-                for a in c * CLUSTER..((c + 1) * CLUSTER).min(ntris) {
-                    let sa = &skin[a];
-                    if !sa.overlaps(&cluster_skin[d]) {
-                        continue;
-                    }
-                    for b in sd..ed {
-                        if sa.overlaps(&skin[b]) && !share_vertex(tris[a], tris[b]) {
-                            pairs.push((a as u32, b as u32));
-                        }
-                    }
+            bvh.for_each_overlapping_pair(|a, b| {
+                if !share_vertex(tris[a as usize], tris[b as usize]) {
+                    pairs.push((a, b));
                 }
             });
             for i in 0..nn {
@@ -684,31 +646,17 @@ impl IntersectionChecker {
         for &f in &self.changed {
             self.skin[f as usize] = triangle_skin(point_skin, tris[f as usize]);
         }
-        // the changed triangles' clusters (`changed` is in no particular order: dedup after a sort)
-        self.changed_clusters.clear();
-        self.changed_clusters.extend(self.changed.iter().map(|&f| f / CLUSTER as u32));
-        self.changed_clusters.sort_unstable();
-        self.changed_clusters.dedup();
-        for &c in &self.changed_clusters {
-            let c = c as usize;
-            self.cluster_skin[c] =
-                self.skin[c * CLUSTER..((c + 1) * CLUSTER).min(ntris)].iter().fold(Aabb::EMPTY, |a, b| a.union(b));
-        }
         let bvh = self.bvh.as_mut()?;
-        bvh.refit_some(&mut self.refit_map, &self.changed_clusters, &self.cluster_skin).ok()?;
+        bvh.refit_some(&mut self.refit_map, &self.changed, &self.skin).ok()?;
         self.skin_rebuilds[1] += 1;
-        let (in_c, skin) = (&self.in_changed, &self.skin);
+        let in_c = &self.in_changed;
         self.skin_pairs.retain(|&(a, b)| !in_c[a as usize] && !in_c[b as usize]);
         for &f in &self.changed {
-            let (tf, sf) = (tris[f as usize], &skin[f as usize]);
+            let tf = tris[f as usize];
             let pairs = &mut self.skin_pairs;
-            bvh.query_aabb(sf, |d| {
-                let d = d as usize;
-                for g in d * CLUSTER..((d + 1) * CLUSTER).min(ntris) {
-                    let g32 = g as u32;
-                    if g32 != f && (!in_c[g] || f < g32) && sf.overlaps(&skin[g]) && !share_vertex(tf, tris[g]) {
-                        pairs.push((f, g32));
-                    }
+            bvh.query_aabb(&self.skin[f as usize], |g| {
+                if g != f && (!in_c[g as usize] || f < g) && !share_vertex(tf, tris[g as usize]) {
+                    pairs.push((f, g));
                 }
             });
         }
