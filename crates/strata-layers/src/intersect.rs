@@ -147,6 +147,19 @@ const SKIN_MARGIN: f64 = 1.0;
 /// otherwise only the changed triangles' rows are, by one box query each.
 const FULL_REBUILD_DIVISOR: usize = 8;
 
+/// The union of three boxes of finite coordinates by plain comparisons (the same box as
+/// [`Aabb::union`], which also has to pass over NaN; a zero may come out with the other sign,
+/// which no comparison tells apart).
+#[inline]
+fn union3_finite(a: &Aabb, b: &Aabb, c: &Aabb) -> Aabb {
+    let lo = |x: f64, y: f64| if y < x { y } else { x };
+    let hi = |x: f64, y: f64| if y > x { y } else { x };
+    Aabb {
+        min: [0, 1, 2].map(|k| lo(lo(a.min[k], b.min[k]), c.min[k])),
+        max: [0, 1, 2].map(|k| hi(hi(a.max[k], b.max[k]), c.max[k])),
+    }
+}
+
 /// `inner ⊂ outer` (closed boxes).
 #[inline]
 fn box_contains(outer: &Aabb, inner: &Aabb) -> bool {
@@ -293,9 +306,12 @@ fn morton_order(points: &[[f64; 3]], tris: &[[u32; 3]], nf: usize) -> Vec<u32> {
         }
         c
     };
-    let mut keyed: Vec<(bool, u64, u32)> = tris.iter().enumerate().map(|(i, t)| (i >= nf, code(t), i as u32)).collect();
+    // (part, code, id) packed into one integer in that order of significance (codes have 30
+    // bits): the same order as sorting the triples, with cheaper comparisons
+    let mut keyed: Vec<u64> =
+        tris.iter().enumerate().map(|(i, t)| (((i >= nf) as u64) << 62) | (code(t) << 32) | i as u64).collect();
     keyed.sort_unstable();
-    keyed.into_iter().map(|(_, _, i)| i).collect()
+    keyed.into_iter().map(|k| k as u32).collect()
 }
 
 /// The fixed adjacent pairs of the checker (see [`IntersectionChecker`]'s `edge_pairs` and
@@ -710,12 +726,13 @@ impl IntersectionChecker {
         m
     }
 
-    /// The tree box of triangle `f` in the current check into `box_tree`.
+    /// The tree box of triangle `f` in the current check into `box_tree` (the point boxes are
+    /// finite in a check that gets this far).
     #[inline]
     fn face_box(&mut self, f: usize) {
         self.box_stamp[f] = self.stamp;
         let (t, pb) = (self.tris[f], &self.point_box);
-        self.box_tree[f] = pb[t[0] as usize].union(&pb[t[1] as usize]).union(&pb[t[2] as usize]);
+        self.box_tree[f] = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
     }
 
     /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
