@@ -86,11 +86,6 @@ pub struct IntersectionChecker {
     /// (it contains the triangle at its old and new position and its owned nodes' `seg_r`),
     /// computed when a listed pair first needs it (`box_stamp[f] == stamp`).
     box_tree: Vec<Aabb>,
-    /// The boxes of a triangle at its new and at its old position in the current check, for
-    /// the triangles of the candidate pairs and of the near bits (`pos_stamp[f] == stamp`).
-    box_new: Vec<Aabb>,
-    box_old: Vec<Aabb>,
-    pos_stamp: Vec<u32>,
     box_stamp: Vec<u32>,
     stamp: u32,
     pairs: Vec<(u32, u32)>,
@@ -469,9 +464,6 @@ impl IntersectionChecker {
             face_moves: vec![false; ntris],
             point_box: point_skin.clone(),
             box_tree: vec![Aabb::EMPTY; ntris],
-            box_new: vec![Aabb::EMPTY; ntris],
-            box_old: vec![Aabb::EMPTY; ntris],
-            pos_stamp: vec![0; ntris],
             box_stamp: vec![0; ntris],
             stamp: 0,
             pairs: Vec::new(),
@@ -513,7 +505,7 @@ impl IntersectionChecker {
             self.skins_valid = false;
             return;
         }
-        self.collect_pairs(moving);
+        self.collect_pairs();
         self.narrow_phase(front, moving);
         for (i, f) in self.flag.iter().enumerate() {
             match f.load(Ordering::Relaxed) {
@@ -743,26 +735,13 @@ impl IntersectionChecker {
         self.box_tree[f] = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
     }
 
-    /// The boxes of triangle `f` at its new and old position into `box_new`, `box_old`, unless
-    /// already there.
-    #[inline]
-    fn position_boxes(&mut self, f: usize) {
-        if self.pos_stamp[f] != self.stamp {
-            self.pos_stamp[f] = self.stamp;
-            let t = self.tris[f];
-            self.box_new[f] = Aabb::from_points(&tri_of(&self.points, t));
-            self.box_old[f] = Aabb::from_points(&tri_of(&self.old_points, t));
-        }
-    }
-
     /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
-    /// `pairs`, and the position boxes of the narrow phase's triangles.
+    /// `pairs`.
     #[inline(never)]
-    fn collect_pairs(&mut self, moving: &[bool]) {
+    fn collect_pairs(&mut self) {
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
             self.box_stamp.iter_mut().for_each(|s| *s = u32::MAX);
-            self.pos_stamp.iter_mut().for_each(|s| *s = u32::MAX);
             self.stamp = 1;
         }
         self.pairs.clear();
@@ -780,24 +759,6 @@ impl IntersectionChecker {
             }
             if self.box_tree[a].overlaps(&self.box_tree[b]) {
                 self.pairs.push((a as u32, b as u32));
-                self.position_boxes(a);
-                self.position_boxes(b);
-            }
-        }
-        // the triangles of the node tests of the near bits
-        for i in 0..self.num_nodes {
-            if !moving[i] || self.owner[i] == u32::MAX {
-                continue;
-            }
-            let (s, e) = (self.cand_start[i] as usize, self.cand_start[i + 1] as usize);
-            let mut m = self.near_mask[i];
-            while m != 0 {
-                let j = m.trailing_zeros() as usize;
-                m &= m - 1;
-                self.position_boxes(self.cand[s + j] as usize);
-            }
-            for k in (s + 64).min(e)..e {
-                self.position_boxes(self.cand[k] as usize);
             }
         }
     }
@@ -811,7 +772,7 @@ impl IntersectionChecker {
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
         let (flag, face_moves) = (&self.flag, &self.face_moves);
-        let (point_box, box_new, box_old) = (&self.point_box, &self.box_new, &self.box_old);
+        let point_box = &self.point_box;
         let (owned_start, owned) = (&self.owned_start, &self.owned);
         let (step, prox) = (&front.node_step, self.proximity);
         let own_of = |i: usize| owned_at(old, pts, step, prox, i);
@@ -821,12 +782,13 @@ impl IntersectionChecker {
         // the node tests of the moving node `o` against triangle g (not containing it)
         let node_test = |o: &Owned, g: usize| {
             let tg = tris[g];
-            let (new_box, old_box) = (box_new[g], box_old[g]);
+            let new_g = tri_of(pts, tg);
+            let old_g = tri_of(old, tg);
+            let new_box = Aabb::from_points(&new_g);
+            let old_box = Aabb::from_points(&old_g);
             if !o.seg_r.overlaps(&new_box) && !o.seg.overlaps(&old_box) {
                 return;
             }
-            let new_g = tri_of(pts, tg);
-            let old_g = tri_of(old, tg);
             let i = o.node as usize;
             let fl = flag[i].load(Ordering::Relaxed);
             if fl == 2 {
@@ -883,18 +845,18 @@ impl IntersectionChecker {
         };
         // a pair from the tree (sharing no vertex)
         let pair_test = |a: usize, b: usize| {
-            let (na, nb) = (&box_new[a], &box_new[b]);
-            if na.overlaps(nb) && triangles_meet_improperly(pts, tris[a], tris[b], 0) {
+            let (na, nb) = (Aabb::from_points(&tri_of(pts, tris[a])), Aabb::from_points(&tri_of(pts, tris[b])));
+            if na.overlaps(&nb) && triangles_meet_improperly(pts, tris[a], tris[b], 0) {
                 stop_pair(a, b);
             }
             // conservative box prefilter (closed boxes), then the exact tests
             // a node test of g needs `seg_r ∩ new box(g)` or `seg ∩ old box(g)`, and
             // seg ⊂ seg_r ⊂ own box: both imply that the own box meets g's swept box
-            let swept = |g: usize| box_old[g].union(&box_new[g]);
-            if a < nf && own_box(a).overlaps(&swept(b)) {
+            let swept = |g: usize, ng: &Aabb| Aabb::from_points(&tri_of(old, tris[g])).union(ng);
+            if a < nf && own_box(a).overlaps(&swept(b, &nb)) {
                 node_tests(a, b);
             }
-            if b < nf && own_box(b).overlaps(&swept(a)) {
+            if b < nf && own_box(b).overlaps(&swept(a, &na)) {
                 node_tests(b, a);
             }
         };
