@@ -285,10 +285,11 @@ fn approaching(
     true
 }
 
-/// Triangle ids `0..nf` then `nf..`, each part sorted by the Morton code (10 bits per axis)
-/// of the centroid in the bounding box of all points, ties by id.
-fn morton_order(points: &[[f64; 3]], tris: &[[u32; 3]], nf: usize) -> Vec<u32> {
-    let bb = Aabb::from_points(points);
+/// The Morton code (10 bits per axis) of the centroid of the triangle `a, b, c` in the box
+/// `bb` (coordinates clamped to it; an axis of zero extent gives 0). Also the order of the
+/// front's numbering ([`crate::generate_layers`]).
+#[inline]
+pub(crate) fn centroid_morton(bb: &Aabb, a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> u64 {
     let spread = |v: u32| -> u64 {
         let mut x = v as u64 & 0x3ff;
         x = (x | (x << 16)) & 0x0300_00ff;
@@ -296,15 +297,22 @@ fn morton_order(points: &[[f64; 3]], tris: &[[u32; 3]], nf: usize) -> Vec<u32> {
         x = (x | (x << 4)) & 0x030c_30c3;
         (x | (x << 2)) & 0x0924_9249
     };
+    let mut code = 0;
+    for k in 0..3 {
+        let m = (a[k] + b[k] + c[k]) / 3.0;
+        let ext = bb.max[k] - bb.min[k];
+        let q = if ext > 0.0 { ((m - bb.min[k]) / ext * 1023.0).clamp(0.0, 1023.0) as u32 } else { 0 };
+        code |= spread(q) << k;
+    }
+    code
+}
+
+/// Triangle ids `0..nf` then `nf..`, each part sorted by the Morton code (10 bits per axis)
+/// of the centroid in the bounding box of all points, ties by id.
+fn morton_order(points: &[[f64; 3]], tris: &[[u32; 3]], nf: usize) -> Vec<u32> {
+    let bb = Aabb::from_points(points);
     let code = |t: &[u32; 3]| -> u64 {
-        let mut c = 0;
-        for k in 0..3 {
-            let m = (points[t[0] as usize][k] + points[t[1] as usize][k] + points[t[2] as usize][k]) / 3.0;
-            let ext = bb.max[k] - bb.min[k];
-            let q = if ext > 0.0 { ((m - bb.min[k]) / ext * 1023.0).clamp(0.0, 1023.0) as u32 } else { 0 };
-            c |= spread(q) << k;
-        }
-        c
+        centroid_morton(&bb, points[t[0] as usize], points[t[1] as usize], points[t[2] as usize])
     };
     // (part, code, id) packed into one integer in that order of significance (codes have 30
     // bits): the same order as sorting the triples, with cheaper comparisons

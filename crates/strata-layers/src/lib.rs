@@ -293,23 +293,9 @@ fn build_front_in_locality_order(surface: &SurfaceMesh, walls: &[bool], h0: f64)
         return Front::build(surface, walls, h0);
     }
     let bb = strata_spatial::Aabb::from_points(&surface.points);
-    let spread = |v: u32| -> u64 {
-        let mut x = v as u64 & 0x3ff;
-        x = (x | (x << 16)) & 0x0300_00ff;
-        x = (x | (x << 8)) & 0x0300_f00f;
-        x = (x | (x << 4)) & 0x030c_30c3;
-        (x | (x << 2)) & 0x0924_9249
-    };
     let code = |t: &[strata_mesh::VertexId; 3]| -> u64 {
-        let mut c = 0;
-        for k in 0..3 {
-            let m =
-                (surface.points[t[0].idx()][k] + surface.points[t[1].idx()][k] + surface.points[t[2].idx()][k]) / 3.0;
-            let ext = bb.max[k] - bb.min[k];
-            let q = if ext > 0.0 { ((m - bb.min[k]) / ext * 1023.0).clamp(0.0, 1023.0) as u32 } else { 0 };
-            c |= spread(q) << k;
-        }
-        c
+        let p = |k: usize| surface.points[t[k].idx()];
+        intersect::centroid_morton(&bb, p(0), p(1), p(2))
     };
     // wall triangles by (code, index), then the others in input order
     let mut keyed: Vec<(bool, u64, u32)> = surface

@@ -399,16 +399,22 @@ impl Bvh {
 
     fn refit_nodes(&mut self) {
         for i in (0..self.nodes.len()).rev() {
-            let n = self.nodes[i];
-            let bb = if n.is_leaf() {
-                let s = n.first as usize;
-                self.prim_box[s..s + n.count as usize].iter().fold(Aabb::EMPTY, |a, b| a.union(b))
-            } else {
-                let c = n.first as usize;
-                self.nodes[c].bb.union(&self.nodes[c + 1].bb)
-            };
-            self.nodes[i].bb = bb;
+            self.refit_node(i);
         }
+    }
+
+    /// Node `i`'s box from its primitives' boxes (a leaf) or its children's boxes.
+    #[inline]
+    fn refit_node(&mut self, i: usize) {
+        let n = self.nodes[i];
+        let bb = if n.is_leaf() {
+            let s = n.first as usize;
+            self.prim_box[s..s + n.count as usize].iter().fold(Aabb::EMPTY, |a, b| a.union(b))
+        } else {
+            let c = n.first as usize;
+            self.nodes[c].bb.union(&self.nodes[c + 1].bb)
+        };
+        self.nodes[i].bb = bb;
     }
 
     /// The parent of every node and the leaf slot of every primitive, for
@@ -466,15 +472,7 @@ impl Bvh {
         // children have larger indices than their parent: descending order is bottom-up
         map.work.sort_unstable_by(|a, b| b.cmp(a));
         for &v in &map.work {
-            let n = self.nodes[v as usize];
-            let bb = if n.is_leaf() {
-                let s = n.first as usize;
-                self.prim_box[s..s + n.count as usize].iter().fold(Aabb::EMPTY, |a, b| a.union(b))
-            } else {
-                let c = n.first as usize;
-                self.nodes[c].bb.union(&self.nodes[c + 1].bb)
-            };
-            self.nodes[v as usize].bb = bb;
+            self.refit_node(v as usize);
             map.marked[v as usize] = false;
         }
         Ok(())
