@@ -253,17 +253,12 @@ impl NormalBuckets {
     }
 }
 
-/// Lowers `front.node_h0` where a gap is found. Returns the number of nodes lowered.
-pub fn apply_gap_rule(front: &mut Front, geo: &FrontGeometry, tree: &TriBvh, p: &ResolvedParams) -> usize {
-    apply_gap_rule_on(front, geo, tree.points(), tree.tris(), p)
-}
-
-/// [`apply_gap_rule`] on the triangles `tris` over `points` (the committed front and the
-/// boundary) without a hierarchy over all of them: the rays and the nearest-opposing-face
-/// search both use the per-cone hierarchies. Nothing changes (returns 0) when a triangle
-/// references a missing point or a point of a triangle is not finite (where no hierarchy
-/// over the triangles can be built).
-pub fn apply_gap_rule_on(
+/// Lowers `front.node_h0` where a gap is found, with the gaps measured to the triangles
+/// `tris` over `points` (the committed front and the boundary). Returns the number of nodes
+/// lowered. The rays and the nearest-opposing-face search both use per-cone hierarchies
+/// (the normal buckets); none is built over all the triangles. Nothing changes (returns 0) when
+/// a triangle references a missing point or a point of a triangle is not finite.
+pub fn apply_gap_rule(
     front: &mut Front,
     geo: &FrontGeometry,
     points: &[[f64; 3]],

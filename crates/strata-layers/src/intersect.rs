@@ -44,7 +44,6 @@ use strata_mesh::{Csr, SurfaceMesh};
 use strata_predicates::{orient3d_filtered as orient3d, Sign};
 use strata_spatial::{
     closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, BuildMethod, Bvh, RefitMap,
-    TriBvh,
 };
 
 use crate::front::{Front, StopReason};
@@ -923,13 +922,8 @@ impl IntersectionChecker {
         self.old_points[..nn].copy_from_slice(&front.node_pos[..nn]);
     }
 
-    /// A triangle hierarchy over the committed front and the boundary (for gap rays); its
-    /// triangle ids below [`IntersectionChecker::num_front_faces`] are front faces.
-    pub fn committed_tree(&self) -> Option<TriBvh> {
-        TriBvh::new(&self.old_points, &self.orig_tris).ok()
-    }
-
-    /// The points and triangles of [`IntersectionChecker::committed_tree`], without the tree.
+    /// The committed front and the boundary (for the gap rays): the points and the triangles,
+    /// whose ids below [`IntersectionChecker::num_front_faces`] are front faces.
     pub fn committed_mesh(&self) -> (&[[f64; 3]], &[[u32; 3]]) {
         (&self.old_points, &self.orig_tris)
     }

@@ -24,7 +24,7 @@ use crate::classify::{classify_with_flat, FrontGeometry};
 use crate::directions::{marching_direction, min_dot, warm_start_keeps};
 use crate::distances::{compute_steps_with, StepScratch};
 use crate::front::{Front, NodeClass, NodeState, StopReason};
-use crate::gaps::apply_gap_rule_on;
+use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
 use crate::smooth::{smooth_directions_prepared, SmoothScratch};
@@ -216,7 +216,7 @@ pub(crate) fn march(
         timings.directions += (t1 - t0).as_secs_f64();
         if m == 1 && p.gap_fraction > 0.0 {
             let (points, tris) = checker.committed_mesh();
-            gap_limited = apply_gap_rule_on(front, &geo, points, tris, p);
+            gap_limited = apply_gap_rule(front, &geo, points, tris, p);
             let tg = Instant::now();
             timings.gaps += (tg - t1).as_secs_f64();
             t1 = tg;

@@ -85,14 +85,10 @@ impl Rows<'_> {
             || fr.node_faces.row(i).iter().all(|&f| dot(cand, self.face_normal[f as usize]) >= self.floor[i])
     }
 
-    /// One Jacobi update of node i from the iterate `dirs`:
-    /// (new direction, 1 − cos(change)), the change 0 when the old direction is kept; the node
-    /// changed when that exceeds the iteration's tolerance.
-    /// Only called on the work list (smoothable, and changed or next to a changed node).
+    /// `acc` plus node i's row applied to the iterate (its neighbours' directions times their
+    /// weights, added in row order).
     #[inline(always)]
-    fn update(&self, i: usize, dirs: &[[f64; 3]], fr: &Front) -> ([f64; 3], f64) {
-        let old = dirs[i];
-        let mut acc = scale(old, 1.0 - self.w);
+    fn add_row(&self, mut acc: [f64; 3], i: usize, dirs: &[[f64; 3]], fr: &Front) -> [f64; 3] {
         let u = self.uniform[i];
         if u != 0.0 {
             for j in fr.node_nbrs.row(i) {
@@ -103,6 +99,17 @@ impl Rows<'_> {
                 acc = add(acc, scale(dirs[j as usize], wk));
             }
         }
+        acc
+    }
+
+    /// One Jacobi update of node i from the iterate `dirs`:
+    /// (new direction, 1 − cos(change)), the change 0 when the old direction is kept; the node
+    /// changed when that exceeds the iteration's tolerance.
+    /// Only called on the work list (smoothable, and changed or next to a changed node).
+    #[inline(always)]
+    fn update(&self, i: usize, dirs: &[[f64; 3]], fr: &Front) -> ([f64; 3], f64) {
+        let old = dirs[i];
+        let acc = self.add_row(scale(old, 1.0 - self.w), i, dirs, fr);
         let Some(cand) = normalize(acc) else { return (old, 0.0) };
         if self.accepts(i, cand, fr) {
             let c = 1.0 - dot(cand, old);
@@ -119,17 +126,7 @@ impl Rows<'_> {
     fn update_long(&self, i: usize, dirs: &[[f64; 3]], fr: &Front, f: f64) -> ([f64; 3], f64) {
         let old = dirs[i];
         // ω × the weighted mean of the neighbours
-        let mut nb = [0.0; 3];
-        let u = self.uniform[i];
-        if u != 0.0 {
-            for j in fr.node_nbrs.row(i) {
-                nb = add(nb, scale(dirs[j.idx()], u));
-            }
-        } else {
-            for &(j, wk) in &self.terms[self.term_start[i] as usize..self.term_start[i + 1] as usize] {
-                nb = add(nb, scale(dirs[j as usize], wk));
-            }
-        }
+        let nb = self.add_row([0.0; 3], i, dirs, fr);
         for g in [f, 1.0] {
             if let Some(cand) = normalize(add(scale(old, 1.0 - self.w * g), scale(nb, g))) {
                 if self.accepts(i, cand, fr) {

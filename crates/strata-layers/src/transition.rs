@@ -97,6 +97,16 @@ pub fn check_face(bot: [[f64; 3]; 3], top: [[f64; 3]; 3], moving: [bool; 3]) -> 
     check_face_with_bottom(bot, top, moving, qb, nb)
 }
 
+/// Exact validity of the face's element of `kind` ([`element`]); `None` when it builds none.
+#[inline]
+fn element_valid(kind: FaceElement, bot: [[f64; 3]; 3], top: [[f64; 3]; 3]) -> Option<bool> {
+    Some(match element(kind, bot, top)? {
+        Element::Prism(p) => prism_valid(&p),
+        Element::Pyramid(p) => pyramid_valid(&p),
+        Element::Tet(p) => tet_valid(&p),
+    })
+}
+
 /// [`check_face`] with the shape and unit normal of the bottom face already known
 /// (`(qb, nb) == tri_shape_normal(bot[0], bot[1], bot[2])`, e.g. from the layer's
 /// [`crate::classify::FrontGeometry`]).
@@ -108,11 +118,7 @@ pub fn check_face_with_bottom(
     nb: [f64; 3],
 ) -> Option<FaceCheck> {
     let kind = element_kind(moving);
-    let valid = match element(kind, bot, top)? {
-        Element::Prism(p) => prism_valid(&p),
-        Element::Pyramid(p) => pyramid_valid(&p),
-        Element::Tet(p) => tet_valid(&p),
-    };
+    let valid = element_valid(kind, bot, top)?;
     let (qt, nt) = tri_shape_normal(top[0], top[1], top[2]);
     let mut worst = 0;
     let mut worst_rho = f64::INFINITY;
@@ -222,15 +228,8 @@ pub fn check_face_for_stop(
     if kind == FaceElement::None {
         return None;
     }
-    if rho_certainly_passes(&bot, &top, moving, qb, nb, quality_stop) {
-        let valid = match element(kind, bot, top)? {
-            Element::Prism(p) => prism_valid(&p),
-            Element::Pyramid(p) => pyramid_valid(&p),
-            Element::Tet(p) => tet_valid(&p),
-        };
-        if valid {
-            return None;
-        }
+    if rho_certainly_passes(&bot, &top, moving, qb, nb, quality_stop) && element_valid(kind, bot, top)? {
+        return None;
     }
     check_face_with_bottom(bot, top, moving, qb, nb)
 }
