@@ -7,7 +7,7 @@
 //! `180° + θ` otherwise (convex). β of a node is the mean over its edges; min and max are kept
 //! to detect saddles, which the mean hides.
 
-use strata_mesh::geom::{cross, dot, norm, sub};
+use strata_mesh::geom::{add, cross, dot, norm, normalize, sub};
 
 use crate::front::{Front, NodeClass};
 use crate::params::LayerTuning;
@@ -30,32 +30,43 @@ pub struct FrontGeometry {
     /// Per node: active and flat ([`is_flat`] of its face normals with the flat angle given
     /// to [`FrontGeometry::compute_for_layer`]; all `false` after [`FrontGeometry::compute`]).
     pub flat: Vec<bool>,
-    /// Per active flat node after [`FrontGeometry::compute_for_layer`]: the normalised mean of
-    /// its face normals (in `node_faces` order, as [`crate::directions::mean_normal`] sums
-    /// them), the direction [`crate::directions::marching_direction`] gives a flat node.
-    /// Unset (stale) at the other nodes.
+    /// Per node after [`FrontGeometry::compute_for_layer`]: the normalised mean of its face
+    /// normals (summed in `node_faces` order, as [`crate::directions::mean_normal`] sums them),
+    /// the direction [`crate::directions::marching_direction`] gives a flat node; `[0; 3]` where
+    /// `mean_normal` rejects the sum, and at a flat node with a zero face normal (degenerate
+    /// face). Meaningful at the active flat nodes; unset (stale) after
+    /// [`FrontGeometry::compute`].
     pub flat_dir: Vec<[f64; 3]>,
-    /// Per active flat node: [`crate::directions::min_dot`] of [`FrontGeometry::flat_dir`]
-    /// with its face normals, or `-inf` when the mean is undefined (what
-    /// `mean_normal` rejects) or a face normal is zero (degenerate face). Unset elsewhere.
+    /// Per node: [`crate::directions::min_dot`] of [`FrontGeometry::flat_dir`] with its face
+    /// normals, or `-inf` where `flat_dir` is `[0; 3]` for the reasons above. Meaningful at the
+    /// active flat nodes; unset (stale) after [`FrontGeometry::compute`].
     pub flat_min_dot: Vec<f64>,
     /// Work arrays of the per-layer computation, kept across layers (no per-layer allocation).
     needs_angles: Vec<bool>,
     count: Vec<u32>,
+    zero_normal: Vec<bool>,
 }
 
 /// Triangle shape quality `4√3·Area / (l1² + l2² + l3²)` ∈ [0, 1] (1 for equilateral) and unit
 /// normal (zero vector when degenerate).
 #[inline]
 pub fn tri_shape_normal(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> (f64, [f64; 3]) {
+    let (q, n, _) = tri_shape_normal_lengths(a, b, c);
+    (q, n)
+}
+
+/// [`tri_shape_normal`] and the squared edge lengths `|b − a|², |c − b|², |a − c|²` it sums.
+#[inline]
+fn tri_shape_normal_lengths(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> (f64, [f64; 3], [f64; 3]) {
     let n = cross(sub(b, a), sub(c, a));
     let l = norm(n);
-    let s = dot(sub(b, a), sub(b, a)) + dot(sub(c, b), sub(c, b)) + dot(sub(a, c), sub(a, c));
+    let l2 = [dot(sub(b, a), sub(b, a)), dot(sub(c, b), sub(c, b)), dot(sub(a, c), sub(a, c))];
+    let s = l2[0] + l2[1] + l2[2];
     if !(l > 0.0 && s > 0.0 && l.is_finite()) {
-        return (0.0, [0.0; 3]);
+        return (0.0, [0.0; 3], l2);
     }
     // Area = l/2, so 4√3·A/Σl² = 2√3·l/Σl².
-    (2.0 * 3f64.sqrt() * l / s, [n[0] / l, n[1] / l, n[2] / l])
+    (2.0 * 3f64.sqrt() * l / s, [n[0] / l, n[1] / l, n[2] / l], l2)
 }
 
 /// Signed fluid angle (degrees) of the edge `(p, ·)` between faces with unit normals `n1`, `n2`,
@@ -93,16 +104,12 @@ impl FrontGeometry {
     fn compute_impl(front: &Front, out: &mut FrontGeometry, flat_deg: Option<f64>) {
         let nf = front.num_faces();
         let nn = front.num_nodes();
+        let pos = &front.node_pos;
+        let layer = flat_deg.is_some();
         out.face_normal.clear();
         out.face_shape.clear();
         out.face_normal.reserve(nf);
         out.face_shape.reserve(nf);
-        let pos = &front.node_pos;
-        for t in &front.faces {
-            let (q, n) = tri_shape_normal(pos[t[0].idx()], pos[t[1].idx()], pos[t[2].idx()]);
-            out.face_shape.push(q);
-            out.face_normal.push(n);
-        }
         out.beta.clear();
         out.beta.resize(nn, 0.0);
         out.phi_min.clear();
@@ -113,42 +120,110 @@ impl FrontGeometry {
         out.spacing.resize(nn, 0.0);
         out.flat.clear();
         out.flat.resize(nn, false);
+        let mut count = std::mem::take(&mut out.count);
+        count.clear();
+        count.resize(nn, 0);
+        // The layer variant sums each node's face normals into `flat_dir` and marks the nodes
+        // with a zero (degenerate) normal: faces are visited in ascending order and every
+        // `node_faces` row is ascending, so each sum takes its terms in the order of
+        // `mean_normal` over the row (same bits).
+        let mut zero = std::mem::take(&mut out.zero_normal);
+        zero.clear();
+        if layer {
+            out.flat_dir.clear();
+            out.flat_dir.resize(nn, [0.0; 3]);
+            zero.resize(nn, false);
+        }
+        // One pass in face order: normal and shape of each face, the normal sums, and the
+        // lengths of the interior edges (each from its lower face, in (face, edge) order as
+        // before, so the spacing sums are unchanged).
+        for (f, t) in front.faces.iter().enumerate() {
+            let v = [t[0].idx(), t[1].idx(), t[2].idx()];
+            let (q, n, l2) = tri_shape_normal_lengths(pos[v[0]], pos[v[1]], pos[v[2]]);
+            out.face_shape.push(q);
+            out.face_normal.push(n);
+            if layer {
+                for &c in &v {
+                    out.flat_dir[c] = add(out.flat_dir[c], n);
+                }
+                if n == [0.0; 3] {
+                    for &c in &v {
+                        zero[c] = true;
+                    }
+                }
+            }
+            // Edge `e` joins `v[e]` and `v[e + 1]`: its length is the root of `l2[e]` (the
+            // same products as `|v[e] − v[e + 1]|`, the difference only negated). An edge not
+            // counted here (on the boundary, or counted at its lower face) adds `+0.0`, which
+            // leaves the sums (never `−0.0`) as they are: no branch on the edge.
+            let adj = front.face_adj[f];
+            for e in 0..3 {
+                let own = adj[e] != u32::MAX && (adj[e] / 3) as usize > f;
+                let len = l2[e].sqrt();
+                let len = if own { len } else { 0.0 };
+                let (a, b) = (v[e], v[(e + 1) % 3]);
+                out.spacing[a] += len;
+                out.spacing[b] += len;
+                count[a] += own as u32;
+                count[b] += own as u32;
+            }
+        }
         // whether a node needs its fluid angles (see compute_for_layer)
         let mut needs_angles = std::mem::take(&mut out.needs_angles);
         needs_angles.clear();
         needs_angles.resize(nn, true);
         if let Some(deg) = flat_deg {
-            out.flat_dir.resize(nn, [0.0; 3]);
-            out.flat_min_dot.resize(nn, f64::NEG_INFINITY);
-            let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
             let cos_flat = flat_deg_cos(deg);
             let cos_half = flat_half_cos(deg);
+            // the mean normal (as `mean_normal`: undefined for a tiny sum), `[0; 3]` and a
+            // `min_dot` of `-inf` where undefined
+            out.flat_min_dot.clear();
+            out.flat_min_dot.resize(nn, f64::INFINITY);
+            for (d, md) in out.flat_dir.iter_mut().zip(out.flat_min_dot.iter_mut()) {
+                let s = *d;
+                match normalize(s) {
+                    Some(u) if dot(s, s) > 1e-24 => *d = u,
+                    _ => {
+                        *d = [0.0; 3];
+                        *md = f64::NEG_INFINITY;
+                    }
+                }
+            }
+            // `min_dot` of each mean with its face normals, folded in face (= row) order
+            for (t, n) in front.faces.iter().zip(&out.face_normal) {
+                for c in t {
+                    let c = c.idx();
+                    out.flat_min_dot[c] = out.flat_min_dot[c].min(dot(out.flat_dir[c], *n));
+                }
+            }
+            let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
             for i in 0..nn {
                 if !front.is_active(i) {
                     needs_angles[i] = false;
                     continue;
                 }
-                normals.clear();
-                normals.extend(front.node_faces.row(i).iter().map(|&f| out.face_normal[f as usize]));
-                // all within the half angle of the first normal: flat without the pairs
-                let flat = normals.iter().all(|n| dot(normals[0], *n) > cos_half) || is_flat_cos(&normals, cos_flat);
+                // All normals within the half angle of their mean: flat without the pairs
+                // (a zero normal or an undefined mean never passes). Otherwise the pairs.
+                let flat = out.flat_min_dot[i] > cos_half || {
+                    normals.clear();
+                    normals.extend(front.node_faces.row(i).iter().map(|&f| out.face_normal[f as usize]));
+                    is_flat_cos(&normals, cos_flat)
+                };
                 out.flat[i] = flat;
                 needs_angles[i] = !flat;
-                if flat {
-                    // the flat direction while the normals are at hand (one gather per node)
-                    let (d, m) = match crate::directions::mean_normal(&normals) {
-                        Some(d) if !normals.contains(&[0.0; 3]) => (d, crate::directions::min_dot(d, &normals)),
-                        _ => ([0.0; 3], f64::NEG_INFINITY),
-                    };
-                    out.flat_dir[i] = d;
-                    out.flat_min_dot[i] = m;
+                if flat && zero[i] {
+                    // what `marching_direction`'s callers reject: no flat direction
+                    out.flat_dir[i] = [0.0; 3];
+                    out.flat_min_dot[i] = f64::NEG_INFINITY;
                 }
             }
         }
-        let mut count = std::mem::take(&mut out.count);
-        count.clear();
-        count.resize(nn, 0);
+        // The fluid angles of the edges with an end that needs them, in (face, edge) order.
         for (f, t) in front.faces.iter().enumerate() {
+            let v = [t[0].idx(), t[1].idx(), t[2].idx()];
+            if !(needs_angles[v[0]] || needs_angles[v[1]] || needs_angles[v[2]]) {
+                continue;
+            }
             for e in 0..3 {
                 let adj = front.face_adj[f][e];
                 if adj == u32::MAX {
@@ -158,8 +233,7 @@ impl FrontGeometry {
                 if g < f {
                     continue; // each interior edge once
                 }
-                let (a, b) = (t[e].idx(), t[(e + 1) % 3].idx());
-                let len = norm(sub(pos[a], pos[b]));
+                let (a, b) = (v[e], v[(e + 1) % 3]);
                 if needs_angles[a] || needs_angles[b] {
                     let eg = (adj % 3) as usize;
                     let r2 = front.faces[g][(eg + 2) % 3].idx();
@@ -170,10 +244,6 @@ impl FrontGeometry {
                         out.phi_max[v] = out.phi_max[v].max(phi);
                     }
                 }
-                for v in [a, b] {
-                    out.spacing[v] += len;
-                    count[v] += 1;
-                }
             }
         }
         for v in 0..nn {
@@ -183,6 +253,7 @@ impl FrontGeometry {
         }
         out.needs_angles = needs_angles;
         out.count = count;
+        out.zero_normal = zero;
     }
 }
 
@@ -200,8 +271,8 @@ fn flat_deg_cos(flat_deg: f64) -> f64 {
 /// Shrink of the half flat angle in [`flat_half_cos`], relative.
 const FLAT_HALF_SHRINK: f64 = 1e-3;
 
-/// Cosine of a bit less than half the flat angle: normals all closer than that to one of
-/// them are pairwise closer than `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds,
+/// Cosine of a bit less than half the flat angle: normals all closer than that to one unit
+/// vector (one of them, or their normalised mean) are pairwise closer than `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds,
 /// the margin (`sin(flat)·flat·1e-3` on the cosine, 7.6e-6 at 5°) far above the rounding of
 /// the dot products. `2.0` (never passes) for a flat angle below 0.1° or above 90°.
 #[inline]
@@ -275,12 +346,13 @@ mod tests {
         assert_eq!(classify(&[z, x], 180.0, 90.0, 270.0, &t), NodeClass::Saddle);
     }
 
-    /// The half-angle shortcut of the layer pass only says "flat" where the pairwise test does:
-    /// random normal sets spread around the flat angle, many of them right at its edge.
+    /// The half-angle shortcut only says "flat" where the pairwise test does, around the first
+    /// normal and around the mean (the layer pass's centre): random normal sets spread around
+    /// the flat angle, many of them right at its edge.
     #[test]
     fn flat_half_angle_shortcut_implies_flat() {
         let mut rnd = crate::test_rng::xorshift(0x9e37_79b9_7f4a_7c15);
-        let (mut fast, mut flat) = (0, 0);
+        let (mut fast, mut fast_mean, mut flat) = (0, 0, 0);
         for deg in [5.0, 0.5, 30.0] {
             let (c, ch) = (flat_deg_cos(deg), flat_half_cos(deg));
             for _ in 0..20_000 {
@@ -305,9 +377,17 @@ mod tests {
                     fast += 1;
                     assert!(f, "{deg} {normals:?}");
                 }
+                // the layer pass's centre: the mean normal
+                if let Some(m) = crate::directions::mean_normal(&normals) {
+                    if crate::directions::min_dot(m, &normals) > ch {
+                        fast_mean += 1;
+                        assert!(f, "{deg} {normals:?}");
+                    }
+                }
             }
         }
         assert!(fast > 5_000 && flat > fast, "{fast} {flat}");
+        assert!(fast_mean > fast && flat > fast_mean, "{fast_mean} {fast} {flat}");
     }
 
     #[test]
