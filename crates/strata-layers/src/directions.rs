@@ -251,26 +251,43 @@ pub fn marching_direction(
     flat: bool,
     t: &LayerTuning,
 ) -> Option<([f64; 3], DirectionRule)> {
+    marching_direction_min_dot(normals, class, flat, t).map(|(d, r, _)| (d, r))
+}
+
+/// [`marching_direction`] and [`min_dot`] of the direction with the normals (each candidate's
+/// `min_dot` is computed once and gives both its quality and its visibility).
+pub fn marching_direction_min_dot(
+    normals: &[[f64; 3]],
+    class: NodeClass,
+    flat: bool,
+    t: &LayerTuning,
+) -> Option<([f64; 3], DirectionRule, f64)> {
     let margin = t.visibility_margin_deg;
     // `is_visible(d, normals, margin)` with the sine computed once
     let sin_margin = margin.to_radians().sin();
-    let visible = |d: [f64; 3]| min_dot(d, normals) >= sin_margin;
+    // `q_angle_deg` from the `min_dot`
+    let q_of = |md: f64| md.clamp(-1.0, 1.0).acos().to_degrees();
     if flat || class == NodeClass::Flat {
         if let Some(d) = mean_normal(normals) {
-            if visible(d) && (flat || q_angle_deg(d, normals) < t.early_exit_deg) {
-                return Some((d, DirectionRule::Flat));
+            let md = min_dot(d, normals);
+            if md >= sin_margin && (flat || q_of(md) < t.early_exit_deg) {
+                return Some((d, DirectionRule::Flat, md));
             }
         }
     }
-    let mut best: Option<([f64; 3], DirectionRule)> = None;
+    let mut best: Option<([f64; 3], DirectionRule, f64)> = None;
     let mut best_q = f64::INFINITY;
     let mut consider =
-        |d: Option<[f64; 3]>, rule: DirectionRule, best: &mut Option<([f64; 3], DirectionRule)>| -> bool {
+        |d: Option<[f64; 3]>, rule: DirectionRule, best: &mut Option<([f64; 3], DirectionRule, f64)>| -> bool {
             if let Some(d) = d {
-                let q = q_angle_deg(d, normals);
-                if q < best_q && visible(d) {
-                    best_q = q;
-                    *best = Some((d, rule));
+                let md = min_dot(d, normals);
+                // visible first: the angle only matters for a visible candidate
+                if md >= sin_margin {
+                    let q = q_of(md);
+                    if q < best_q {
+                        best_q = q;
+                        *best = Some((d, rule, md));
+                    }
                 }
             }
             best_q < t.early_exit_deg

@@ -21,7 +21,7 @@ use strata_mesh::{VertexId, VolumeMesh};
 use rayon::prelude::*;
 
 use crate::classify::{classify_with_flat, FrontGeometry};
-use crate::directions::{marching_direction, min_dot, warm_start_keeps};
+use crate::directions::{marching_direction_min_dot, min_dot, warm_start_keeps};
 use crate::distances::{compute_steps_with, StepScratch};
 use crate::front::{Front, NodeClass, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
@@ -35,7 +35,6 @@ pub const TOWER_NEIGHBOURS: usize = 1;
 
 /// Outcome of the per-node class and direction computation of one layer.
 enum NodeDirection {
-    Inactive,
     Degenerate,
     Invisible(crate::front::NodeClass),
     /// Class, direction and its `min_dot` with the node's face normals.
@@ -144,27 +143,27 @@ pub(crate) fn march(
             break;
         }
         FrontGeometry::compute_for_layer(front, &mut geo, t.flat_angle_deg);
-        // Class and direction per node: a pure function of the front and its geometry, in
-        // parallel; applied in node order (same bits for any thread count).
+        // Class and direction per node: a pure function of the front and its geometry.
+        // A flat node with its mean normal visible (the usual case) takes the direction
+        // `marching_direction` gives it, found by the geometry pass; the warm start needs the
+        // normals, so then every node takes the general path. The general path runs on its
+        // nodes (in node order) in parallel; all results are applied per node (same bits for
+        // any thread count).
+        // `is_visible(prev, normals, margin)` is `min_dot(prev, normals) >= sin_margin`
+        let sin_margin = t.visibility_margin_deg.to_radians().sin();
+        let warm = m > 1 && t.warm_start_deg > 0.0;
+        let flat_ready = |i: usize| geo.flat[i] && geo.flat_min_dot[i] >= sin_margin && !warm;
+        let general: Vec<u32> =
+            (0..nn as u32).filter(|&i| front.is_active(i as usize) && !flat_ready(i as usize)).collect();
         {
             let (fr, geo) = (&*front, &geo);
-            // `is_visible(prev, normals, margin)` is `min_dot(prev, normals) >= sin_margin`
-            let sin_margin = t.visibility_margin_deg.to_radians().sin();
-            (0..nn)
-                .into_par_iter()
-                .with_min_len(512)
+            general
+                .par_iter()
+                .with_min_len(128)
                 .map_init(
                     || Vec::with_capacity(16),
-                    |normals: &mut Vec<[f64; 3]>, i| {
-                        if !fr.is_active(i) {
-                            return NodeDirection::Inactive;
-                        }
-                        // A flat node with its mean normal visible (the usual case): the
-                        // direction `marching_direction` gives, found by the geometry pass.
-                        // The warm start needs the normals: the general path below.
-                        if geo.flat[i] && geo.flat_min_dot[i] >= sin_margin && !(m > 1 && t.warm_start_deg > 0.0) {
-                            return NodeDirection::Dir(NodeClass::Flat, geo.flat_dir[i], geo.flat_min_dot[i]);
-                        }
+                    |normals: &mut Vec<[f64; 3]>, &i| {
+                        let i = i as usize;
                         normals.clear();
                         let mut degenerate = false;
                         for &f in fr.node_faces.row(i) {
@@ -177,18 +176,19 @@ pub(crate) fn march(
                         }
                         let flat = geo.flat[i];
                         let class = classify_with_flat(flat, geo.beta[i], geo.phi_min[i], geo.phi_max[i], t);
-                        match marching_direction(normals, class, flat, t) {
-                            Some((d, _)) => {
+                        match marching_direction_min_dot(normals, class, flat, t) {
+                            Some((d, _, md)) => {
                                 // Warm start: keep last layer's smoothed direction while it stays
                                 // visible and not much worse than the fresh one, so that the
                                 // smoothing accumulates over the layers.
                                 let prev = fr.node_dir[i];
-                                let keep = m > 1 && t.warm_start_deg > 0.0 && {
-                                    let a = min_dot(prev, normals);
-                                    a >= sin_margin && warm_start_keeps(a, min_dot(d, normals), t.warm_start_deg)
-                                };
-                                let d = if keep { prev } else { d };
-                                NodeDirection::Dir(class, d, min_dot(d, normals))
+                                let a = if warm { min_dot(prev, normals) } else { 0.0 };
+                                let keep = warm && a >= sin_margin && warm_start_keeps(a, md, t.warm_start_deg);
+                                if keep {
+                                    NodeDirection::Dir(class, prev, a)
+                                } else {
+                                    NodeDirection::Dir(class, d, md)
+                                }
                             }
                             None => NodeDirection::Invisible(class),
                         }
@@ -196,9 +196,16 @@ pub(crate) fn march(
                 )
                 .collect_into_vec(&mut outcome);
         }
-        for (i, o) in outcome.drain(..).enumerate() {
+        for i in 0..nn {
+            if front.is_active(i) && flat_ready(i) {
+                front.node_class[i] = NodeClass::Flat;
+                front.node_dir[i] = geo.flat_dir[i];
+                dir_min_dot[i] = geo.flat_min_dot[i];
+            }
+        }
+        for (&i, o) in general.iter().zip(outcome.drain(..)) {
+            let i = i as usize;
             match o {
-                NodeDirection::Inactive => {}
                 NodeDirection::Degenerate => front.stop(i, StopReason::DegenerateFace),
                 NodeDirection::Invisible(c) => {
                     front.node_class[i] = c;
