@@ -45,6 +45,7 @@ pub struct FrontGeometry {
     needs_angles: Vec<bool>,
     count: Vec<u32>,
     zero_normal: Vec<bool>,
+    angle_edges: Vec<u32>,
 }
 
 /// Triangle shape quality `4√3·Area / (l1² + l2² + l3²)` ∈ [0, 1] (1 for equilateral) and unit
@@ -218,34 +219,41 @@ impl FrontGeometry {
                 }
             }
         }
-        // The fluid angles of the edges with an end that needs them, in (face, edge) order.
+        // The fluid angles of the edges with an end that needs them, in (face, edge) order:
+        // first the list of those edges (written without a branch per edge), then the angles.
+        let mut list = std::mem::take(&mut out.angle_edges);
+        if list.len() < 3 * nf {
+            list.resize(3 * nf, 0);
+        }
+        let mut k = 0;
         for (f, t) in front.faces.iter().enumerate() {
             let v = [t[0].idx(), t[1].idx(), t[2].idx()];
-            if !(needs_angles[v[0]] || needs_angles[v[1]] || needs_angles[v[2]]) {
+            if !(needs_angles[v[0]] | needs_angles[v[1]] | needs_angles[v[2]]) {
                 continue;
             }
+            let adj = front.face_adj[f];
             for e in 0..3 {
-                let adj = front.face_adj[f][e];
-                if adj == u32::MAX {
-                    continue;
-                }
-                let g = (adj / 3) as usize;
-                if g < f {
-                    continue; // each interior edge once
-                }
-                let (a, b) = (v[e], v[(e + 1) % 3]);
-                if needs_angles[a] || needs_angles[b] {
-                    let eg = (adj % 3) as usize;
-                    let r2 = front.faces[g][(eg + 2) % 3].idx();
-                    let phi = fluid_angle(pos[a], pos[r2], out.face_normal[f], out.face_normal[g]);
-                    for v in [a, b] {
-                        out.beta[v] += phi;
-                        out.phi_min[v] = out.phi_min[v].min(phi);
-                        out.phi_max[v] = out.phi_max[v].max(phi);
-                    }
-                }
+                // an interior edge, taken at its lower face, with an end that needs the angle
+                let own = adj[e] != u32::MAX && (adj[e] / 3) as usize > f;
+                list[k] = (3 * f + e) as u32;
+                k += (own & (needs_angles[v[e]] | needs_angles[v[(e + 1) % 3]])) as usize;
             }
         }
+        for &c in &list[..k] {
+            let (f, e) = ((c / 3) as usize, (c % 3) as usize);
+            let t = front.faces[f];
+            let (a, b) = (t[e].idx(), t[(e + 1) % 3].idx());
+            let adj = front.face_adj[f][e];
+            let (g, eg) = ((adj / 3) as usize, (adj % 3) as usize);
+            let r2 = front.faces[g][(eg + 2) % 3].idx();
+            let phi = fluid_angle(pos[a], pos[r2], out.face_normal[f], out.face_normal[g]);
+            for v in [a, b] {
+                out.beta[v] += phi;
+                out.phi_min[v] = out.phi_min[v].min(phi);
+                out.phi_max[v] = out.phi_max[v].max(phi);
+            }
+        }
+        out.angle_edges = list;
         for v in 0..nn {
             let c = count[v].max(1) as f64;
             out.beta[v] = if count[v] > 0 { out.beta[v] / c } else { 180.0 };
