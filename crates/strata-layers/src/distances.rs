@@ -28,6 +28,11 @@ pub fn corner_factor(class: NodeClass, q_deg: f64, alpha_min: f64, alpha_max: f6
 /// is put in node order by a scan of its marks, a shorter one by sorting it.
 pub const DENSE_STEP_WORK_DIVISOR: usize = 64;
 
+/// The log-α smoothing runs as sweeps over every node when its initial non-zero values are
+/// at least `1 / DENSE_SWEEP_DIVISOR` of the active nodes (with their neighbours, most of the
+/// front), on work lists otherwise.
+pub const DENSE_SWEEP_DIVISOR: usize = 8;
+
 /// Per-node work arrays of [`compute_steps_with`], kept across layers.
 #[derive(Clone, Debug, Default)]
 pub struct StepScratch {
@@ -59,6 +64,18 @@ pub fn compute_steps_with(
     m: u32,
     p: &ResolvedParams,
     scratch: &mut StepScratch,
+) {
+    compute_steps_impl(front, geo, m, p, scratch, DENSE_SWEEP_DIVISOR);
+}
+
+/// [`compute_steps_with`] with the sweep threshold given (the tests run both smoothings).
+fn compute_steps_impl(
+    front: &mut Front,
+    geo: &FrontGeometry,
+    m: u32,
+    p: &ResolvedParams,
+    scratch: &mut StepScratch,
+    sweep_divisor: usize,
 ) {
     let nn = front.num_nodes();
     let t = &p.tuning;
@@ -92,43 +109,65 @@ pub fn compute_steps_with(
     next.extend_from_slice(log_a);
     in_work.clear();
     in_work.resize(nn, false);
-    for _ in 0..t.distance_smoothing_iters {
-        // the nodes to update: the non-zero ones and their neighbours, in node order
-        next_work.clear();
-        for &c in work.iter() {
-            let c = c as usize;
-            for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
-                if active[j] && !in_work[j] {
-                    in_work[j] = true;
-                    next_work.push(j as u32);
+    let num_active = active.iter().filter(|&&a| a).count();
+    if work.len().saturating_mul(sweep_divisor) >= num_active && !work.is_empty() {
+        // Many non-zero values: sweeps over every node, without the work lists. A stopped
+        // node holds `+0.0`, so adding it to a neighbour sum changes nothing (the sums are
+        // never `−0.0`: `ln α` of a clamped α ≠ 1 is far from the subnormals, and sums and
+        // halves of such values are `+0.0` or far from zero): the sums over the active
+        // neighbours without a branch.
+        for _ in 0..t.distance_smoothing_iters {
+            for i in 0..nn {
+                let (mut s, mut c) = (0.0, 0usize);
+                if active[i] {
+                    for j in front.node_nbrs.row(i) {
+                        s += log_a[j.idx()];
+                        c += active[j.idx()] as usize;
+                    }
                 }
+                next[i] = if c > 0 { 0.5 * log_a[i] + 0.5 * s / c as f64 } else { log_a[i] };
             }
+            std::mem::swap(log_a, next);
         }
-        if next_work.len() > nn / DENSE_STEP_WORK_DIVISOR {
+    } else {
+        for _ in 0..t.distance_smoothing_iters {
+            // the nodes to update: the non-zero ones and their neighbours, in node order
             next_work.clear();
-            next_work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
-        } else {
-            next_work.sort_unstable();
-        }
-        for &i in next_work.iter() {
-            let i = i as usize;
-            in_work[i] = false;
-            let (mut s, mut c) = (0.0, 0usize);
-            for j in front.node_nbrs.row(i) {
-                if active[j.idx()] {
-                    s += log_a[j.idx()];
-                    c += 1;
+            for &c in work.iter() {
+                let c = c as usize;
+                for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
+                    if active[j] && !in_work[j] {
+                        in_work[j] = true;
+                        next_work.push(j as u32);
+                    }
                 }
             }
-            if c > 0 {
-                next[i] = 0.5 * log_a[i] + 0.5 * s / c as f64;
+            if next_work.len() > nn / DENSE_STEP_WORK_DIVISOR {
+                next_work.clear();
+                next_work.extend((0..nn as u32).filter(|&i| in_work[i as usize]));
+            } else {
+                next_work.sort_unstable();
             }
+            for &i in next_work.iter() {
+                let i = i as usize;
+                in_work[i] = false;
+                let (mut s, mut c) = (0.0, 0usize);
+                for j in front.node_nbrs.row(i) {
+                    if active[j.idx()] {
+                        s += log_a[j.idx()];
+                        c += 1;
+                    }
+                }
+                if c > 0 {
+                    next[i] = 0.5 * log_a[i] + 0.5 * s / c as f64;
+                }
+            }
+            for &i in next_work.iter() {
+                log_a[i as usize] = next[i as usize];
+            }
+            work.clear();
+            work.extend(next_work.iter().copied().filter(|&i| log_a[i as usize] != 0.0));
         }
-        for &i in next_work.iter() {
-            log_a[i as usize] = next[i as usize];
-        }
-        work.clear();
-        work.extend(next_work.iter().copied().filter(|&i| log_a[i as usize] != 0.0));
     }
     let grow = p.growth.powi(m as i32 - 1);
     for i in 0..nn {
@@ -148,6 +187,49 @@ pub fn compute_steps_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::classify::classify_with_flat;
+    use crate::directions::marching_direction;
+    use crate::params::LayerParams;
+
+    /// The sweeps over every node and the work lists give the same steps and stops, on fronts
+    /// with convex and concave nodes, some nodes stopped.
+    #[test]
+    fn sweeps_and_work_lists_agree() {
+        use strata_mesh::shapes::{box_surface, l_block};
+        let mut nonzero = 0;
+        for s in [box_surface([0.0; 3], [1.0; 3], 6), l_block()] {
+            let p = LayerParams::default().resolve(&s, &[true]).unwrap();
+            let t = &p.tuning;
+            let mut front = Front::build(&s, &[true], 1e-3).unwrap();
+            for i in 0..front.num_nodes() {
+                if (i * 7919) % 11 == 3 {
+                    front.stop(i, StopReason::Quality);
+                }
+            }
+            let mut geo = FrontGeometry::default();
+            FrontGeometry::compute_for_layer(&front, &mut geo, t.flat_angle_deg);
+            for i in 0..front.num_nodes() {
+                if !front.is_active(i) {
+                    continue;
+                }
+                let ns: Vec<[f64; 3]> = front.node_faces.row(i).iter().map(|&f| geo.face_normal[f as usize]).collect();
+                let class = classify_with_flat(geo.flat[i], geo.beta[i], geo.phi_min[i], geo.phi_max[i], t);
+                front.node_class[i] = class;
+                front.node_dir[i] = marching_direction(&ns, class, geo.flat[i], t).unwrap().0;
+                nonzero += matches!(class, NodeClass::Convex | NodeClass::Concave) as usize;
+            }
+            for m in [1, 3] {
+                let (mut a, mut b) = (front.clone(), front.clone());
+                let mut scratch = StepScratch::default();
+                compute_steps_impl(&mut a, &geo, m, &p, &mut scratch, usize::MAX);
+                compute_steps_impl(&mut b, &geo, m, &p, &mut scratch, 0);
+                let bits = |f: &Front| f.node_step.iter().map(|h| h.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a), bits(&b));
+                assert_eq!(a.node_state, b.node_state);
+            }
+        }
+        assert!(nonzero > 0);
+    }
 
     #[test]
     fn alpha_values() {
