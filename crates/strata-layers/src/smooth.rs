@@ -15,6 +15,7 @@
 
 use rayon::prelude::*;
 use strata_mesh::geom::{add, dist, dot, normalize, scale};
+use strata_mesh::NodeId;
 
 use crate::classify::FrontGeometry;
 use crate::front::{Front, NodeClass};
@@ -41,18 +42,14 @@ pub const STRONG_CONCAVE_DEG: f64 = 150.0;
 #[derive(Clone, Debug, Default)]
 pub struct SmoothScratch {
     floor: Vec<f64>,
-    cos_slack: Vec<f64>,
-    init: Vec<[f64; 3]>,
+    /// Per node, what its update reads besides the iterate (one cache line).
+    node: Vec<NodeRow>,
     near_concave: Vec<bool>,
     ring: Vec<usize>,
     next_ring: Vec<usize>,
     row_w: Vec<(u32, f64)>,
     smoothable: Vec<bool>,
     terms: Vec<(u32, f64)>,
-    term_start: Vec<u32>,
-    /// Per node: the common weight of a row of all `node_nbrs` (weights 1, all active), or 0
-    /// when the row is `terms`.
-    uniform: Vec<f64>,
     d_nb: Vec<f64>,
     changed_list: Vec<u32>,
     in_work: Vec<bool>,
@@ -62,40 +59,56 @@ pub struct SmoothScratch {
     res: Vec<([f64; 3], f64)>,
 }
 
+/// Per node, packed for the update: the initial direction, the cosine of its slack, and its
+/// row: `uniform` the common weight of a row of all `node_nbrs` (weights 1, all active; then
+/// `start..end` is the node's `node_nbrs` range), or 0 when the row is `terms[start..end]`.
+#[derive(Clone, Copy, Debug, Default)]
+struct NodeRow {
+    init: [f64; 3],
+    cos_slack: f64,
+    uniform: f64,
+    start: u32,
+    end: u32,
+}
+
 /// What the updates of one layer's smoothing read besides the iterate: the rows (weights
-/// scaled by ω; `uniform[i]` the common weight of a row of all neighbours, else
-/// `terms[term_start[i]..term_start[i + 1]]`), and per node the initial direction, the cosine
-/// of its slack and the floor of its visibility (see [`smooth_directions_prepared`]).
+/// scaled by ω), per node its [`NodeRow`] and the floor of its visibility (see
+/// [`smooth_directions_prepared`]), and the front's neighbours, faces and face normals.
 struct Rows<'a> {
     w: f64,
-    uniform: &'a [f64],
+    node: &'a [NodeRow],
     terms: &'a [(u32, f64)],
-    term_start: &'a [u32],
-    init: &'a [[f64; 3]],
-    cos_slack: &'a [f64],
+    nbrs: &'a [NodeId],
     floor: &'a [f64],
+    face_off: &'a [u32],
+    faces: &'a [u32],
     face_normal: &'a [[f64; 3]],
 }
 
 impl Rows<'_> {
     /// Whether node i may take the direction `cand` (unit): visible with the floor.
     #[inline(always)]
-    fn accepts(&self, i: usize, cand: [f64; 3], fr: &Front) -> bool {
-        dot(cand, self.init[i]) >= self.cos_slack[i]
-            || fr.node_faces.row(i).iter().all(|&f| dot(cand, self.face_normal[f as usize]) >= self.floor[i])
+    fn accepts(&self, i: usize, r: &NodeRow, cand: [f64; 3]) -> bool {
+        dot(cand, r.init) >= r.cos_slack || {
+            let fl = self.floor[i];
+            self.faces[self.face_off[i] as usize..self.face_off[i + 1] as usize]
+                .iter()
+                .all(|&f| dot(cand, self.face_normal[f as usize]) >= fl)
+        }
     }
 
     /// `acc` plus node i's row applied to the iterate (its neighbours' directions times their
     /// weights, added in row order).
     #[inline(always)]
-    fn add_row(&self, mut acc: [f64; 3], i: usize, dirs: &[[f64; 3]], fr: &Front) -> [f64; 3] {
-        let u = self.uniform[i];
+    fn add_row(&self, mut acc: [f64; 3], r: &NodeRow, dirs: &[[f64; 3]]) -> [f64; 3] {
+        let u = r.uniform;
+        let (a, b) = (r.start as usize, r.end as usize);
         if u != 0.0 {
-            for j in fr.node_nbrs.row(i) {
+            for j in &self.nbrs[a..b] {
                 acc = add(acc, scale(dirs[j.idx()], u));
             }
         } else {
-            for &(j, wk) in &self.terms[self.term_start[i] as usize..self.term_start[i + 1] as usize] {
+            for &(j, wk) in &self.terms[a..b] {
                 acc = add(acc, scale(dirs[j as usize], wk));
             }
         }
@@ -107,11 +120,12 @@ impl Rows<'_> {
     /// changed when that exceeds the iteration's tolerance.
     /// Only called on the work list (smoothable, and changed or next to a changed node).
     #[inline(always)]
-    fn update(&self, i: usize, dirs: &[[f64; 3]], fr: &Front) -> ([f64; 3], f64) {
+    fn update(&self, i: usize, dirs: &[[f64; 3]]) -> ([f64; 3], f64) {
+        let r = &self.node[i];
         let old = dirs[i];
-        let acc = self.add_row(scale(old, 1.0 - self.w), i, dirs, fr);
+        let acc = self.add_row(scale(old, 1.0 - self.w), r, dirs);
         let Some(cand) = normalize(acc) else { return (old, 0.0) };
-        if self.accepts(i, cand, fr) {
+        if self.accepts(i, r, cand) {
             let c = 1.0 - dot(cand, old);
             (cand, c)
         } else {
@@ -123,13 +137,14 @@ impl Rows<'_> {
     /// accepted, the plain step's (a node at the edge of its visible set creeps along it as
     /// with the plain steps, instead of stopping at the first long step that leaves it).
     #[inline(always)]
-    fn update_long(&self, i: usize, dirs: &[[f64; 3]], fr: &Front, f: f64) -> ([f64; 3], f64) {
+    fn update_long(&self, i: usize, dirs: &[[f64; 3]], f: f64) -> ([f64; 3], f64) {
+        let r = &self.node[i];
         let old = dirs[i];
         // ω × the weighted mean of the neighbours
-        let nb = self.add_row([0.0; 3], i, dirs, fr);
+        let nb = self.add_row([0.0; 3], r, dirs);
         for g in [f, 1.0] {
             if let Some(cand) = normalize(add(scale(old, 1.0 - self.w * g), scale(nb, g))) {
-                if self.accepts(i, cand, fr) {
+                if self.accepts(i, r, cand) {
                     return (cand, 1.0 - dot(cand, old));
                 }
             }
@@ -174,16 +189,13 @@ pub fn smooth_directions_prepared(
     }
     let SmoothScratch {
         floor,
-        cos_slack,
-        init,
+        node,
         near_concave,
         ring,
         next_ring,
         row_w,
         smoothable,
         terms,
-        term_start,
-        uniform,
         d_nb,
         changed_list,
         in_work,
@@ -198,25 +210,8 @@ pub fn smooth_directions_prepared(
     let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
     floor.clear();
     floor.resize(nn, sin_margin);
-    // cos of the angular slack of the initial direction: any direction that close to it is
-    // visible with the floor, which spares the per-face test in most updates.
-    cos_slack.clear();
-    cos_slack.resize(nn, 2.0);
-    init.clear();
-    init.extend_from_slice(&front.node_dir);
-    for i in 0..nn {
-        if front.is_active(i) {
-            let m0 = min_dot[i];
-            let fl = sin_margin.max(sin_cap.min(m0));
-            floor[i] = fl;
-            // the slack is asin(m0) − asin(floor), positive only when m0 > floor; its cosine
-            // by cos(a − b) = cos a cos b + sin a sin b, with cos = √(1 − sin²) on [−90°, 90°]
-            if m0 > fl {
-                let (sa, sb) = (m0.clamp(-1.0, 1.0), fl.clamp(-1.0, 1.0));
-                cos_slack[i] = ((1.0 - sa * sa).max(0.0).sqrt() * (1.0 - sb * sb).max(0.0).sqrt() + sa * sb).min(1.0);
-            }
-        }
-    }
+    node.clear();
+    node.resize(nn, NodeRow::default());
     // After GLOBAL_ITERS iterations only the nodes within CONCAVE_RINGS rings of a strongly
     // concave edge go on: that is where the long fan pays off; elsewhere (including the mildly
     // concave diagonals of triangulated convex surfaces) extra iterations only cost time.
@@ -242,20 +237,30 @@ pub fn smooth_directions_prepared(
         }
         std::mem::swap(ring, next_ring);
     }
-    // Per-layer weights (0 for stopped neighbours), normalised per row: per node its terms
-    // (neighbour, weight) with a non-zero weight, in neighbour order:
-    // `terms[term_start[i]..term_start[i + 1]]`, or for a row of equal weights over all of
-    // `node_nbrs` (the usual flat node) just that weight, `uniform[i]`.
+    // Per active node: the floor of its visibility and the cosine of its slack, and its
+    // per-layer weights (0 for stopped neighbours), normalised per row: its terms
+    // (neighbour, weight) with a non-zero weight, in neighbour order, or for a row of equal
+    // weights over all of `node_nbrs` (the usual flat node) just that weight (`NodeRow`).
     smoothable.clear();
     smoothable.resize(nn, false);
-    uniform.clear();
-    uniform.resize(nn, 0.0);
     terms.clear();
-    term_start.clear();
     for i in 0..nn {
-        term_start.push(terms.len() as u32);
         if !front.is_active(i) {
             continue;
+        }
+        let r = &mut node[i];
+        r.init = front.node_dir[i];
+        r.cos_slack = 2.0;
+        let m0 = min_dot[i];
+        let fl = sin_margin.max(sin_cap.min(m0));
+        floor[i] = fl;
+        // cos of the angular slack of the initial direction: any direction that close to it
+        // is visible with the floor, which spares the per-face test in most updates. The slack
+        // is asin(m0) − asin(floor), positive only when m0 > floor; its cosine by
+        // cos(a − b) = cos a cos b + sin a sin b, with cos = √(1 − sin²) on [−90°, 90°]
+        if m0 > fl {
+            let (sa, sb) = (m0.clamp(-1.0, 1.0), fl.clamp(-1.0, 1.0));
+            r.cos_slack = ((1.0 - sa * sa).max(0.0).sqrt() * (1.0 - sb * sb).max(0.0).sqrt() + sa * sb).min(1.0);
         }
         let nbrs = front.node_nbrs.row(i);
         let pi = front.node_pos[i];
@@ -264,6 +269,8 @@ pub fn smooth_directions_prepared(
             NodeClass::Concave => -t.direction_smoothing_exponent,
             _ => 0.0,
         };
+        r.start = terms.len() as u32;
+        r.end = r.start;
         if e == 0.0 {
             // Weights 1, each normalised to w / (active neighbours), and no distances: their
             // mean is neither NaN nor 0 at an active node (its face normals are non-zero, so
@@ -274,9 +281,12 @@ pub fn smooth_directions_prepared(
                 let s = w / cnt as f64;
                 smoothable[i] = true;
                 if cnt == nbrs.len() && s != 0.0 {
-                    uniform[i] = s;
+                    r.uniform = s;
+                    r.start = front.node_nbrs.offsets[i];
+                    r.end = front.node_nbrs.offsets[i + 1];
                 } else if s != 0.0 {
                     terms.extend(nbrs.iter().filter(|j| front.is_active(j.idx())).map(|j| (j.0, s)));
+                    r.end = terms.len() as u32;
                 }
             }
             continue;
@@ -311,9 +321,9 @@ pub fn smooth_directions_prepared(
             let s = w / wsum;
             smoothable[i] = true;
             terms.extend(row_w.iter().map(|&(j, x)| (j, x * s)).filter(|&(_, x)| x != 0.0));
+            r.end = terms.len() as u32;
         }
     }
-    term_start.push(terms.len() as u32);
     // Active set: a node is revisited only while it or a neighbour still changes by more than
     // SMOOTH_TOL (Jacobi semantics are kept: every update reads the previous iterate). Each
     // iteration updates only the work list (the changed nodes and their neighbours), so its
@@ -326,7 +336,17 @@ pub fn smooth_directions_prepared(
     in_work.resize(nn, false);
     work.clear();
     let min_chunk = 1024;
-    let rows = Rows { w, uniform, terms, term_start, init, cos_slack, floor, face_normal: &geo.face_normal };
+    let (nbr_off, nbr_data) = (&front.node_nbrs.offsets[..], &front.node_nbrs.data[..]);
+    let rows = Rows {
+        w,
+        node,
+        terms,
+        nbrs: nbr_data,
+        floor,
+        face_off: &front.node_faces.offsets,
+        faces: &front.node_faces.data,
+        face_normal: &geo.face_normal,
+    };
     let iters = t.direction_smoothing_iters;
     // The near-concave iterations take a step f2 times the global one, relaxation f2·ω ≤ 1
     // (f2 ≥ 1), and 1/f2 as many of them: an iteration moves a node f2 times as far towards
@@ -340,21 +360,25 @@ pub fn smooth_directions_prepared(
     let f2 = f2.max(1.0);
     let iters =
         if iters > GLOBAL_ITERS { GLOBAL_ITERS + ((iters - GLOBAL_ITERS) as f64 / f2).ceil() as u32 } else { iters };
+    // local slices: the marks and lists are written through them without reloading the
+    // vectors' pointers after every byte store
+    let smoothable = &mut smoothable[..];
+    let in_work = &mut in_work[..];
     for it in 0..iters {
         let long = it >= GLOBAL_ITERS && f2 > 1.0;
         let tol = if long { SMOOTH_TOL * f2 * f2 } else { SMOOTH_TOL };
-        let upd = |i: usize, dirs: &[[f64; 3]], fr: &Front| {
+        let upd = |i: usize, dirs: &[[f64; 3]]| {
             if long {
-                rows.update_long(i, dirs, fr, f2)
+                rows.update_long(i, dirs, f2)
             } else {
-                rows.update(i, dirs, fr)
+                rows.update(i, dirs)
             }
         };
         if it == GLOBAL_ITERS {
             // Later iterations only near strongly concave nodes (the others keep their
             // direction and count as unchanged).
-            for i in 0..nn {
-                smoothable[i] &= near_concave[i];
+            for (s, &c) in smoothable.iter_mut().zip(near_concave.iter()) {
+                *s &= c;
             }
             cands.clear();
             cands.extend((0..nn as u32).filter(|&i| smoothable[i as usize]));
@@ -365,21 +389,22 @@ pub fn smooth_directions_prepared(
         // against them, a sort when it is sparse)
         work.clear();
         let scan_len = if it < GLOBAL_ITERS { nn } else { cands.len() };
+        let closed = |c: usize| {
+            std::iter::once(c).chain(nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize].iter().map(|j| j.idx()))
+        };
         // at most 1 + degree marks per changed node; about 8 on a triangulated surface
         if changed_list.len().saturating_mul(8) > scan_len / DENSE_WORK_DIVISOR {
             // dense: mark the closed neighbourhoods without tests, then one scan in node order
             for &c in changed_list.iter() {
-                let c = c as usize;
-                in_work[c] = true;
-                for j in front.node_nbrs.row(c) {
-                    in_work[j.idx()] = true;
+                for j in closed(c as usize) {
+                    in_work[j] = true;
                 }
             }
             if it < GLOBAL_ITERS {
-                for (i, m) in in_work.iter_mut().enumerate() {
+                for (i, (m, &s)) in in_work.iter_mut().zip(smoothable.iter()).enumerate() {
                     if *m {
                         *m = false;
-                        if smoothable[i] {
+                        if s {
                             work.push(i as u32);
                         }
                     }
@@ -388,17 +413,14 @@ pub fn smooth_directions_prepared(
                 // later iterations: every work node is one of the candidates
                 work.extend(cands.iter().copied().filter(|&c| in_work[c as usize]));
                 for &c in changed_list.iter() {
-                    let c = c as usize;
-                    in_work[c] = false;
-                    for j in front.node_nbrs.row(c) {
-                        in_work[j.idx()] = false;
+                    for j in closed(c as usize) {
+                        in_work[j] = false;
                     }
                 }
             }
         } else {
             for &c in changed_list.iter() {
-                let c = c as usize;
-                for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
+                for j in closed(c as usize) {
                     if smoothable[j] && !in_work[j] {
                         in_work[j] = true;
                         work.push(j as u32);
@@ -411,24 +433,24 @@ pub fn smooth_directions_prepared(
             work.sort_unstable();
         }
         {
-            let (dirs, fr) = (&front.node_dir, &*front);
+            let dirs = &front.node_dir[..];
             // Jacobi: each node reads only the previous iterate, so the parallel sweep is
             // deterministic (no reduction order enters the result).
             if work.len() < 2 * min_chunk || rayon::current_num_threads() == 1 {
                 // one chunk anyway: the same values without the parallel plumbing
                 res.clear();
-                res.extend(work.iter().map(|&i| upd(i as usize, dirs, fr)));
+                res.extend(work.iter().map(|&i| upd(i as usize, dirs)));
             } else {
-                work.par_iter().with_min_len(min_chunk).map(|&i| upd(i as usize, dirs, fr)).collect_into_vec(res);
+                work.par_iter().with_min_len(min_chunk).map(|&i| upd(i as usize, dirs)).collect_into_vec(res);
             }
         }
         changed_list.clear();
+        let dirs = &mut front.node_dir[..];
         let mut done = true;
         for (&i, &(d, ch)) in work.iter().zip(res.iter()) {
-            let i = i as usize;
-            front.node_dir[i] = d;
+            dirs[i as usize] = d;
             if ch > tol {
-                changed_list.push(i as u32);
+                changed_list.push(i);
             }
             done &= ch <= tol;
         }
