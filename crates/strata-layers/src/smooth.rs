@@ -364,6 +364,11 @@ pub fn smooth_directions_prepared(
     // vectors' pointers after every byte store
     let smoothable = &mut smoothable[..];
     let in_work = &mut in_work[..];
+    // `in_work` marks the next work list: the smoothable nodes of the changed nodes' closed
+    // neighbourhoods, set as a node is found changed
+    for &c in changed_list.iter() {
+        mark_closed(c as usize, nbr_off, nbr_data, smoothable, in_work);
+    }
     for it in 0..iters {
         let long = it >= GLOBAL_ITERS && f2 > 1.0;
         let tol = if long { SMOOTH_TOL * f2 * f2 } else { SMOOTH_TOL };
@@ -376,59 +381,52 @@ pub fn smooth_directions_prepared(
         };
         if it == GLOBAL_ITERS {
             // Later iterations only near strongly concave nodes (the others keep their
-            // direction and count as unchanged).
-            for (s, &c) in smoothable.iter_mut().zip(near_concave.iter()) {
+            // direction and count as unchanged, and leave the work list).
+            for ((s, &c), m) in smoothable.iter_mut().zip(near_concave.iter()).zip(in_work.iter_mut()) {
                 *s &= c;
+                *m &= *s;
             }
             cands.clear();
             cands.extend((0..nn as u32).filter(|&i| smoothable[i as usize]));
         }
-        // the nodes `update` does not skip: smoothable, and changed or next to a changed node
-        // (marks of the changed nodes' closed neighbourhoods, then in node order: a scan of
-        // the marks, or after GLOBAL_ITERS of the candidates' marks, when the list is dense
-        // against them, a sort when it is sparse)
+        // the nodes `update` does not skip, in node order: a scan of the marks (after
+        // GLOBAL_ITERS of the candidates' marks) when the list is dense against them, else the
+        // changed nodes' closed neighbourhoods, sorted
         work.clear();
         let scan_len = if it < GLOBAL_ITERS { nn } else { cands.len() };
-        let closed = |c: usize| {
-            std::iter::once(c).chain(nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize].iter().map(|j| j.idx()))
-        };
         // at most 1 + degree marks per changed node; about 8 on a triangulated surface
         if changed_list.len().saturating_mul(8) > scan_len / DENSE_WORK_DIVISOR {
-            // dense: mark the closed neighbourhoods without tests, then one scan in node order
-            for &c in changed_list.iter() {
-                for j in closed(c as usize) {
-                    in_work[j] = true;
-                }
-            }
             if it < GLOBAL_ITERS {
-                for (i, (m, &s)) in in_work.iter_mut().zip(smoothable.iter()).enumerate() {
+                for (i, m) in in_work.iter_mut().enumerate() {
                     if *m {
                         *m = false;
-                        if s {
-                            work.push(i as u32);
-                        }
+                        work.push(i as u32);
                     }
                 }
             } else {
-                // later iterations: every work node is one of the candidates
-                work.extend(cands.iter().copied().filter(|&c| in_work[c as usize]));
-                for &c in changed_list.iter() {
-                    for j in closed(c as usize) {
-                        in_work[j] = false;
+                // later iterations: every marked node is one of the candidates
+                for &c in cands.iter() {
+                    let m = &mut in_work[c as usize];
+                    if *m {
+                        *m = false;
+                        work.push(c);
                     }
                 }
             }
         } else {
             for &c in changed_list.iter() {
-                for j in closed(c as usize) {
-                    if smoothable[j] && !in_work[j] {
-                        in_work[j] = true;
+                let c = c as usize;
+                if in_work[c] {
+                    in_work[c] = false;
+                    work.push(c as u32);
+                }
+                for j in &nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize] {
+                    let j = j.idx();
+                    if in_work[j] {
+                        in_work[j] = false;
                         work.push(j as u32);
                     }
                 }
-            }
-            for &j in work.iter() {
-                in_work[j as usize] = false;
             }
             work.sort_unstable();
         }
@@ -451,12 +449,23 @@ pub fn smooth_directions_prepared(
             dirs[i as usize] = d;
             if ch > tol {
                 changed_list.push(i);
+                mark_closed(i as usize, nbr_off, nbr_data, smoothable, in_work);
             }
             done &= ch <= tol;
         }
         if done {
             break;
         }
+    }
+}
+
+/// Marks the smoothable nodes of node c's closed neighbourhood.
+#[inline(always)]
+fn mark_closed(c: usize, nbr_off: &[u32], nbr_data: &[NodeId], smoothable: &[bool], marks: &mut [bool]) {
+    marks[c] |= smoothable[c];
+    for j in &nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize] {
+        let j = j.idx();
+        marks[j] |= smoothable[j];
     }
 }
 
