@@ -53,6 +53,8 @@ pub struct SmoothScratch {
     d_nb: Vec<f64>,
     changed_list: Vec<u32>,
     in_work: Vec<bool>,
+    /// Per node, the last iteration (counted from 1) in which it changed.
+    stamp: Vec<u32>,
     work: Vec<u32>,
     /// The smoothable nodes after [`GLOBAL_ITERS`], in node order.
     cands: Vec<u32>,
@@ -199,6 +201,7 @@ pub fn smooth_directions_prepared(
         d_nb,
         changed_list,
         in_work,
+        stamp,
         work,
         cands,
         res,
@@ -364,51 +367,48 @@ pub fn smooth_directions_prepared(
     // vectors' pointers after every byte store
     let smoothable = &mut smoothable[..];
     let in_work = &mut in_work[..];
-    // `in_work` marks the next work list: the smoothable nodes of the changed nodes' closed
-    // neighbourhoods, set as a node is found changed
+    // `stamp[i] == cur`: node i changed in the previous iteration (or starts the sweep)
+    stamp.clear();
+    stamp.resize(nn, 0);
+    let stamp = &mut stamp[..];
+    let mut cur = 1u32;
     for &c in changed_list.iter() {
-        mark_closed(c as usize, nbr_off, nbr_data, smoothable, in_work);
+        stamp[c as usize] = cur;
     }
     for it in 0..iters {
         let long = it >= GLOBAL_ITERS && f2 > 1.0;
         let tol = if long { SMOOTH_TOL * f2 * f2 } else { SMOOTH_TOL };
-        let upd = |i: usize, dirs: &[[f64; 3]]| {
-            if long {
-                rows.update_long(i, dirs, f2)
-            } else {
-                rows.update(i, dirs)
-            }
-        };
         if it == GLOBAL_ITERS {
             // Later iterations only near strongly concave nodes (the others keep their
-            // direction and count as unchanged, and leave the work list).
-            for ((s, &c), m) in smoothable.iter_mut().zip(near_concave.iter()).zip(in_work.iter_mut()) {
+            // direction and count as unchanged).
+            for (s, &c) in smoothable.iter_mut().zip(near_concave.iter()) {
                 *s &= c;
-                *m &= *s;
             }
             cands.clear();
             cands.extend((0..nn as u32).filter(|&i| smoothable[i as usize]));
         }
-        // the nodes `update` does not skip, in node order: a scan of the marks (after
-        // GLOBAL_ITERS of the candidates' marks) when the list is dense against them, else the
-        // changed nodes' closed neighbourhoods, sorted
+        // the nodes `update` does not skip, in node order: smoothable, and changed or next to
+        // a changed node; when the list is dense against the nodes to scan (after
+        // GLOBAL_ITERS the candidates), by a scan that reads the stamps of each node's closed
+        // neighbourhood, else from the changed nodes' closed neighbourhoods, sorted
         work.clear();
         let scan_len = if it < GLOBAL_ITERS { nn } else { cands.len() };
         // at most 1 + degree marks per changed node; about 8 on a triangulated surface
         if changed_list.len().saturating_mul(8) > scan_len / DENSE_WORK_DIVISOR {
+            let st = &*stamp;
+            let hit = |c: usize| {
+                st[c] == cur || nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize].iter().any(|j| st[j.idx()] == cur)
+            };
             if it < GLOBAL_ITERS {
-                for (i, m) in in_work.iter_mut().enumerate() {
-                    if *m {
-                        *m = false;
+                for (i, &s) in smoothable.iter().enumerate() {
+                    if s && hit(i) {
                         work.push(i as u32);
                     }
                 }
             } else {
-                // later iterations: every marked node is one of the candidates
+                // later iterations: every work node is one of the candidates
                 for &c in cands.iter() {
-                    let m = &mut in_work[c as usize];
-                    if *m {
-                        *m = false;
+                    if hit(c as usize) {
                         work.push(c);
                     }
                 }
@@ -416,17 +416,20 @@ pub fn smooth_directions_prepared(
         } else {
             for &c in changed_list.iter() {
                 let c = c as usize;
-                if in_work[c] {
-                    in_work[c] = false;
+                if smoothable[c] && !in_work[c] {
+                    in_work[c] = true;
                     work.push(c as u32);
                 }
                 for j in &nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize] {
                     let j = j.idx();
-                    if in_work[j] {
-                        in_work[j] = false;
+                    if smoothable[j] && !in_work[j] {
+                        in_work[j] = true;
                         work.push(j as u32);
                     }
                 }
+            }
+            for &j in work.iter() {
+                in_work[j as usize] = false;
             }
             work.sort_unstable();
         }
@@ -437,11 +440,23 @@ pub fn smooth_directions_prepared(
             if work.len() < 2 * min_chunk || rayon::current_num_threads() == 1 {
                 // one chunk anyway: the same values without the parallel plumbing
                 res.clear();
-                res.extend(work.iter().map(|&i| upd(i as usize, dirs)));
+                if long {
+                    res.extend(work.iter().map(|&i| rows.update_long(i as usize, dirs, f2)));
+                } else {
+                    res.extend(work.iter().map(|&i| rows.update(i as usize, dirs)));
+                }
+            } else if long {
+                work.par_iter().with_min_len(min_chunk).map(|&i| rows.update_long(i as usize, dirs, f2)).collect_into_vec(res);
             } else {
-                work.par_iter().with_min_len(min_chunk).map(|&i| upd(i as usize, dirs)).collect_into_vec(res);
+                work.par_iter().with_min_len(min_chunk).map(|&i| rows.update(i as usize, dirs)).collect_into_vec(res);
             }
         }
+        if cur == u32::MAX {
+            // (past 4·10⁹ iterations) the stamps start over
+            stamp.fill(0);
+            cur = 0;
+        }
+        cur += 1;
         changed_list.clear();
         let dirs = &mut front.node_dir[..];
         let mut done = true;
@@ -449,23 +464,13 @@ pub fn smooth_directions_prepared(
             dirs[i as usize] = d;
             if ch > tol {
                 changed_list.push(i);
-                mark_closed(i as usize, nbr_off, nbr_data, smoothable, in_work);
+                stamp[i as usize] = cur;
             }
             done &= ch <= tol;
         }
         if done {
             break;
         }
-    }
-}
-
-/// Marks the smoothable nodes of node c's closed neighbourhood.
-#[inline(always)]
-fn mark_closed(c: usize, nbr_off: &[u32], nbr_data: &[NodeId], smoothable: &[bool], marks: &mut [bool]) {
-    marks[c] |= smoothable[c];
-    for j in &nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize] {
-        let j = j.idx();
-        marks[j] |= smoothable[j];
     }
 }
 
