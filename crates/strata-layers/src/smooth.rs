@@ -388,16 +388,21 @@ pub fn smooth_directions_prepared(
             cands.extend((0..nn as u32).filter(|&i| smoothable[i as usize]));
         }
         // the nodes `update` does not skip, in node order: smoothable, and changed or next to
-        // a changed node; when the list is dense against the nodes to scan (after
-        // GLOBAL_ITERS the candidates), by a scan that reads the stamps of each node's closed
-        // neighbourhood, else from the changed nodes' closed neighbourhoods, sorted
+        // a changed node. The same list three ways, by its density against the nodes to scan
+        // (after GLOBAL_ITERS the candidates): when at least half of them changed, by a scan
+        // that reads the stamps of each node's closed neighbourhood (stopping at the first
+        // changed one, mostly the node itself);
+        // when dense, by marks of the changed nodes' closed neighbourhoods and a scan of the
+        // marks; when sparse, from those neighbourhoods, sorted.
         work.clear();
         let scan_len = if it < GLOBAL_ITERS { nn } else { cands.len() };
         // at most 1 + degree marks per changed node; about 8 on a triangulated surface
-        if changed_list.len().saturating_mul(8) > scan_len / DENSE_WORK_DIVISOR {
+        let marks = changed_list.len().saturating_mul(8);
+        if changed_list.len().saturating_mul(2) > scan_len {
             let st = &*stamp;
             let hit = |c: usize| {
-                st[c] == cur || nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize].iter().any(|j| st[j.idx()] == cur)
+                st[c] == cur
+                    || nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize].iter().any(|j| st[j.idx()] == cur)
             };
             if it < GLOBAL_ITERS {
                 for (i, &s) in smoothable.iter().enumerate() {
@@ -409,6 +414,27 @@ pub fn smooth_directions_prepared(
                 // later iterations: every work node is one of the candidates
                 for &c in cands.iter() {
                     if hit(c as usize) {
+                        work.push(c);
+                    }
+                }
+            }
+        } else if marks > scan_len / DENSE_WORK_DIVISOR {
+            for &c in changed_list.iter() {
+                mark_closed(c as usize, nbr_off, nbr_data, smoothable, in_work);
+            }
+            if it < GLOBAL_ITERS {
+                for (i, m) in in_work.iter_mut().enumerate() {
+                    if *m {
+                        *m = false;
+                        work.push(i as u32);
+                    }
+                }
+            } else {
+                // later iterations: every marked node is one of the candidates
+                for &c in cands.iter() {
+                    let m = &mut in_work[c as usize];
+                    if *m {
+                        *m = false;
                         work.push(c);
                     }
                 }
@@ -446,7 +472,10 @@ pub fn smooth_directions_prepared(
                     res.extend(work.iter().map(|&i| rows.update(i as usize, dirs)));
                 }
             } else if long {
-                work.par_iter().with_min_len(min_chunk).map(|&i| rows.update_long(i as usize, dirs, f2)).collect_into_vec(res);
+                work.par_iter()
+                    .with_min_len(min_chunk)
+                    .map(|&i| rows.update_long(i as usize, dirs, f2))
+                    .collect_into_vec(res);
             } else {
                 work.par_iter().with_min_len(min_chunk).map(|&i| rows.update(i as usize, dirs)).collect_into_vec(res);
             }
@@ -471,6 +500,16 @@ pub fn smooth_directions_prepared(
         if done {
             break;
         }
+    }
+}
+
+/// Marks the smoothable nodes of node c's closed neighbourhood.
+#[inline(always)]
+fn mark_closed(c: usize, nbr_off: &[u32], nbr_data: &[NodeId], smoothable: &[bool], marks: &mut [bool]) {
+    marks[c] |= smoothable[c];
+    for j in &nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize] {
+        let j = j.idx();
+        marks[j] |= smoothable[j];
     }
 }
 
