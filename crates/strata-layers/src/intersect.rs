@@ -335,14 +335,27 @@ fn adjacent_pairs(
         num_points,
         tris.iter().enumerate().flat_map(|(k, t)| t.iter().map(move |&v| (v as usize, k as u32))),
     );
-    // the triangles other than f sharing a vertex with f, ascending
+    // the triangles other than f sharing a vertex with f, ascending: a merge of the corners'
+    // rows (each ascending, as `Csr::from_pairs` keeps the order of the pairs) without repeats
     let adjacent = |f: usize, row: &mut Vec<u32>| {
         row.clear();
-        for &v in &tris[f] {
-            row.extend(inc.row(v as usize).iter().filter(|&&g| g as usize != f));
+        let t = tris[f];
+        let (mut r0, mut r1, mut r2) = (inc.row(t[0] as usize), inc.row(t[1] as usize), inc.row(t[2] as usize));
+        loop {
+            let head = |r: &[u32]| r.first().copied().unwrap_or(u32::MAX);
+            let g = head(r0).min(head(r1)).min(head(r2));
+            if g == u32::MAX {
+                break;
+            }
+            for r in [&mut r0, &mut r1, &mut r2] {
+                while r.first() == Some(&g) {
+                    *r = &r[1..];
+                }
+            }
+            if g as usize != f {
+                row.push(g);
+            }
         }
-        row.sort_unstable();
-        row.dedup();
     };
     let mut row: Vec<u32> = Vec::new();
     let mut edge_pairs = Vec::new();
