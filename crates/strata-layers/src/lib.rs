@@ -223,13 +223,10 @@ pub fn generate_layers_with_limits(
     }
     let mut timings = LayerTimings::default();
     let mut checker = intersect::IntersectionChecker::new(surface, walls, &front, rp.tuning.proximity_factor);
-    let mut column_pairs: Vec<(usize, strata_mesh::VertexId)> =
-        front.node_base.iter().enumerate().map(|(n, v)| (n, *v)).collect();
     timings.setup = start.elapsed().as_secs_f64();
-    let gap_limited_nodes =
-        march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, &mut column_pairs, limits);
+    let gap_limited_nodes = march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits);
     let t_finish = Instant::now();
-    let columns = columns_of(front.num_nodes(), &column_pairs);
+    let columns = columns_from_layers(&front.node_base, &front.node_layer, surface.points.len());
     let cap = cap::build_cap(surface, walls, &front, &mesh.points);
     let node_stop: Vec<StopReason> = front
         .node_state
@@ -325,40 +322,101 @@ fn build_front_in_locality_order(surface: &SurfaceMesh, walls: &[bool], h0: f64)
     }
 }
 
-/// The columns from the `(node, vertex)` pairs in creation order: what
-/// `Csr::from_pairs(nn, pairs)` gives (a stable counting sort by node), without its copy of the
-/// pairs and its intermediate table of options.
-fn columns_of(nn: usize, pairs: &[(usize, strata_mesh::VertexId)]) -> strata_mesh::Csr<strata_mesh::VertexId> {
+/// The columns from the layer counts: node `n` moved in layers `1..=node_layer[n]` (nodes only
+/// stop), and each layer appended the points of the nodes that moved in it, in node order,
+/// after the points of the layers before (the first of layer 1 at `first_point`). So the
+/// column of `n` is its base vertex, then its point of every layer `k` (the rank of `n` among
+/// the nodes of layer `k`, after the points of layers `1..k`): the counting sort by node of the
+/// `(node, vertex)` pairs in creation order, without recording them.
+pub(crate) fn columns_from_layers(
+    node_base: &[strata_mesh::VertexId],
+    node_layer: &[u32],
+    first_point: usize,
+) -> strata_mesh::Csr<strata_mesh::VertexId> {
+    let nn = node_base.len();
     let mut offsets = vec![0u32; nn + 1];
-    for &(n, _) in pairs {
-        offsets[n + 1] += 1;
+    for n in 0..nn {
+        offsets[n + 1] = offsets[n] + 1 + node_layer[n];
     }
-    for i in 0..nn {
-        offsets[i + 1] += offsets[i];
+    let mut data = vec![strata_mesh::VertexId(0); offsets[nn] as usize];
+    for n in 0..nn {
+        data[offsets[n] as usize] = node_base[n];
     }
-    let mut fill: Vec<u32> = offsets[..nn].to_vec();
-    let mut data = vec![strata_mesh::VertexId(0); pairs.len()];
-    for &(n, v) in pairs {
-        data[fill[n] as usize] = v;
-        fill[n] += 1;
+    // the nodes of layer k, in node order (shrinking from layer to layer)
+    let mut nodes: Vec<u32> = (0..nn as u32).filter(|&n| node_layer[n as usize] >= 1).collect();
+    let mut next = first_point as u32;
+    let mut k = 1;
+    while !nodes.is_empty() {
+        for &n in &nodes {
+            data[offsets[n as usize] as usize + k as usize] = strata_mesh::VertexId(next);
+            next += 1;
+        }
+        nodes.retain(|&n| node_layer[n as usize] > k);
+        k += 1;
     }
     strata_mesh::Csr { offsets, data }
 }
 
 #[cfg(test)]
 mod columns_tests {
-    /// [`super::columns_of`] is `Csr::from_pairs` on pairs in any order, repeated nodes and
-    /// nodes without pairs.
+    use super::*;
+
+    /// The columns rebuilt from the layer counts are the counting sort by node of the
+    /// `(node, vertex)` pairs a march creates (base vertices first, then each layer's points
+    /// in node order), for random monotone layer counts.
     #[test]
-    fn columns_are_the_counting_sort() {
+    fn columns_are_the_counting_sort_of_the_march_pairs() {
         let mut rnd = crate::test_rng::xorshift(0x1234_5678_9abc_def1);
         for nn in [1, 2, 7, 100] {
-            let pairs: Vec<(usize, strata_mesh::VertexId)> = (0..5 * nn)
-                .map(|k| (((rnd() * nn as f64) as usize).min(nn - 1), strata_mesh::VertexId(k as u32)))
-                .collect();
+            let layers: Vec<u32> = (0..nn).map(|_| (rnd() * 6.0) as u32).collect();
+            let base: Vec<strata_mesh::VertexId> = (0..nn).map(|n| strata_mesh::VertexId(3 * n as u32 + 1)).collect();
+            let first = 3 * nn + 5;
+            let mut pairs: Vec<(usize, strata_mesh::VertexId)> = base.iter().copied().enumerate().collect();
+            let mut next = first as u32;
+            for k in 1..=6 {
+                for n in 0..nn {
+                    if layers[n] >= k {
+                        pairs.push((n, strata_mesh::VertexId(next)));
+                        next += 1;
+                    }
+                }
+            }
             let want = strata_mesh::Csr::from_pairs(nn, pairs.iter().copied());
-            assert_eq!(super::columns_of(nn, &pairs), want);
+            assert_eq!(columns_from_layers(&base, &layers, first), want);
         }
+    }
+
+    /// On a march with stops (per-vertex limits): every column ends at its node's top (the cap vertex), its
+    /// points follow its layers upwards from the base, and every new point is in exactly one
+    /// column.
+    #[test]
+    fn columns_of_a_march_end_at_the_tops() {
+        let s = strata_mesh::shapes::l_block();
+        let p = LayerParams { first_height: Some(0.02), num_layers: 8, ..Default::default() };
+        // per-vertex limits make columns of many heights
+        let limits: Vec<u32> = (0..s.points.len() as u32).map(|v| 2 + v % 7).collect();
+        let out = generate_layers_with_limits(&s, &[true; 1].repeat(s.patches.len()), &p, &limits).unwrap();
+        let np = s.points.len();
+        let mut seen = vec![0u32; out.mesh.points.len()];
+        let mut short = 0;
+        for n in 0..out.node_vertex.len() {
+            let col = out.columns.row(n);
+            assert_eq!(col.len() as u32, out.node_layers[n] + 1);
+            assert_eq!(col[0], out.node_vertex[n]);
+            short += (out.node_layers[n] < 8) as usize;
+            for w in col.windows(2) {
+                assert!(w[1].idx() >= np && w[0] < w[1], "node {n}: {col:?}");
+            }
+            for v in &col[1..] {
+                seen[v.idx()] += 1;
+            }
+        }
+        assert!(seen[np..].iter().all(|&c| c == 1));
+        assert!(short > 0);
+        // the cap is made of the column tops
+        let top: std::collections::HashSet<u32> =
+            (0..out.node_vertex.len()).map(|n| out.columns.row(n).last().unwrap().0).collect();
+        assert!(out.cap.tris.iter().take(s.tris.len()).flatten().all(|v| top.contains(&v.0)));
     }
 }
 

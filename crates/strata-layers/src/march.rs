@@ -88,15 +88,15 @@ pub(crate) fn criterion_four(front: &mut Front) -> usize {
 }
 
 /// Runs the layer loop on `front`, appending points and cells to `mesh`.
-/// Returns the number of nodes whose first height the gap rule lowered; appends
-/// `(node, new vertex)` for every point created, in creation order, to `column_pairs`.
+/// Returns the number of nodes whose first height the gap rule lowered. Each layer appends
+/// the points of the nodes that move in it, in node order (a node moves in layers
+/// `1..=node_layer[n]`: nodes only stop), which is what [`crate::columns_from_layers`] relies on.
 pub(crate) fn march(
     front: &mut Front,
     mesh: &mut VolumeMesh,
     p: &ResolvedParams,
     checker: &mut IntersectionChecker,
     timings: &mut LayerTimings,
-    column_pairs: &mut Vec<(usize, VertexId)>,
     limits: &[u32],
 ) -> usize {
     let mut gap_limited = 0;
@@ -240,28 +240,7 @@ pub(crate) fn march(
         loop {
             let te = Instant::now();
             stops.clear();
-            for f in 0..nf {
-                if !dirty_face[f] {
-                    continue;
-                }
-                dirty_face[f] = false;
-                let fc = front.faces[f];
-                let mv = [moving[fc[0].idx()], moving[fc[1].idx()], moving[fc[2].idx()]];
-                let bot = [front.node_pos[fc[0].idx()], front.node_pos[fc[1].idx()], front.node_pos[fc[2].idx()]];
-                let top = [img[fc[0].idx()], img[fc[1].idx()], img[fc[2].idx()]];
-                // the bottom face is the committed front: its shape and normal are the layer's
-                // (`None` also for a face certified to stop nothing)
-                let Some(c) = check_face_for_stop(bot, top, mv, geo.face_shape[f], geo.face_normal[f], t.quality_stop)
-                else {
-                    continue;
-                };
-                let node = fc[c.worst].idx();
-                if !c.valid || c.worst_rho < 0.0 {
-                    stops.push((node, StopReason::Inverted));
-                } else if c.worst_rel_rho < t.quality_stop {
-                    stops.push((node, StopReason::Quality));
-                }
-            }
+            check_dirty_faces(front, &geo, &img, &moving, &mut dirty_face, t.quality_stop, &mut stops);
             if stops.is_empty() {
                 // Towers created by this layer's stops (a moving node whose moving neighbours
                 // all stopped in the rebuild passes) would leave a spike in the cap.
@@ -317,45 +296,7 @@ pub(crate) fn march(
         }
         // Commit.
         let tc = Instant::now();
-        new_top.clear();
-        new_top.extend_from_slice(&front.node_top);
-        // The moving nodes and the prisms only become fewer from layer to layer (nodes only
-        // stop), so this layer's counts times the layers left bound what the rest of the march
-        // appends: reserved once (in the first layer that builds), instead of growing by
-        // doubling (copies, and pages touched twice).
-        let layers_left = (p.num_layers - m + 1) as usize;
-        let new_points = moving.iter().filter(|&&b| b).count();
-        let new_prisms =
-            front.faces.iter().filter(|fc| moving[fc[0].idx()] && moving[fc[1].idx()] && moving[fc[2].idx()]).count();
-        mesh.points.reserve(new_points * layers_left);
-        column_pairs.reserve(new_points * layers_left);
-        mesh.prisms.reserve(new_prisms * layers_left);
-        for i in 0..nn {
-            if moving[i] {
-                new_top[i] = VertexId::from_idx(mesh.points.len());
-                mesh.points.push(img[i]);
-                column_pairs.push((i, new_top[i]));
-            }
-        }
-        for f in 0..nf {
-            let fc = front.faces[f];
-            let mv = [moving[fc[0].idx()], moving[fc[1].idx()], moving[fc[2].idx()]];
-            let bot = [front.node_top[fc[0].idx()], front.node_top[fc[1].idx()], front.node_top[fc[2].idx()]];
-            let top = [new_top[fc[0].idx()], new_top[fc[1].idx()], new_top[fc[2].idx()]];
-            match element(element_kind(mv), bot, top) {
-                Some(Element::Prism(c)) => mesh.prisms.push(c),
-                Some(Element::Pyramid(c)) => mesh.pyramids.push(c),
-                Some(Element::Tet(c)) => mesh.tets.push(c),
-                None => {}
-            }
-        }
-        for i in 0..nn {
-            if moving[i] {
-                front.node_top[i] = new_top[i];
-                front.node_pos[i] = img[i];
-                front.node_layer[i] += 1;
-            }
-        }
+        commit_cells(front, mesh, &moving, &img, &mut new_top, (p.num_layers - m + 1) as usize);
         checker.commit_layer(front);
         timings.commit += tc.elapsed().as_secs_f64();
     }
@@ -365,6 +306,94 @@ pub(crate) fn march(
         }
     }
     gap_limited
+}
+
+/// The element checks of one rebuild pass: every dirty face is checked (and cleaned); a face
+/// whose element would be inverted or below the quality threshold stops its worst node
+/// (pushed to `stops`).
+#[inline(never)]
+fn check_dirty_faces(
+    front: &Front,
+    geo: &FrontGeometry,
+    img: &[[f64; 3]],
+    moving: &[bool],
+    dirty_face: &mut [bool],
+    quality_stop: f64,
+    stops: &mut Vec<(usize, StopReason)>,
+) {
+    let nf = front.num_faces();
+    for f in 0..nf {
+        if !dirty_face[f] {
+            continue;
+        }
+        dirty_face[f] = false;
+        let fc = front.faces[f];
+        let mv = [moving[fc[0].idx()], moving[fc[1].idx()], moving[fc[2].idx()]];
+        let bot = [front.node_pos[fc[0].idx()], front.node_pos[fc[1].idx()], front.node_pos[fc[2].idx()]];
+        let top = [img[fc[0].idx()], img[fc[1].idx()], img[fc[2].idx()]];
+        // the bottom face is the committed front: its shape and normal are the layer's
+        // (`None` also for a face certified to stop nothing)
+        let Some(c) = check_face_for_stop(bot, top, mv, geo.face_shape[f], geo.face_normal[f], quality_stop) else {
+            continue;
+        };
+        let node = fc[c.worst].idx();
+        if !c.valid || c.worst_rho < 0.0 {
+            stops.push((node, StopReason::Inverted));
+        } else if c.worst_rel_rho < quality_stop {
+            stops.push((node, StopReason::Quality));
+        }
+    }
+}
+
+/// The commit of one layer's cells: a new point per moving node (appended to the mesh, in
+/// node order), the element of every face, and the front moved to the new points.
+/// `layers_left` counts this layer and the ones after it.
+#[inline(never)]
+fn commit_cells(
+    front: &mut Front,
+    mesh: &mut VolumeMesh,
+    moving: &[bool],
+    img: &[[f64; 3]],
+    new_top: &mut Vec<VertexId>,
+    layers_left: usize,
+) {
+    let (nn, nf) = (front.num_nodes(), front.num_faces());
+    new_top.clear();
+    new_top.extend_from_slice(&front.node_top);
+    // The moving nodes and the prisms only become fewer from layer to layer (nodes only
+    // stop), so this layer's counts times the layers left bound what the rest of the march
+    // appends: reserved once (in the first layer that builds), instead of growing by
+    // doubling (copies, and pages touched twice).
+    let new_points = moving.iter().filter(|&&b| b).count();
+    let new_prisms =
+        front.faces.iter().filter(|fc| moving[fc[0].idx()] && moving[fc[1].idx()] && moving[fc[2].idx()]).count();
+    mesh.points.reserve(new_points * layers_left);
+    mesh.prisms.reserve(new_prisms * layers_left);
+    for i in 0..nn {
+        if moving[i] {
+            new_top[i] = VertexId::from_idx(mesh.points.len());
+            mesh.points.push(img[i]);
+        }
+    }
+    for f in 0..nf {
+        let fc = front.faces[f];
+        let mv = [moving[fc[0].idx()], moving[fc[1].idx()], moving[fc[2].idx()]];
+        let bot = [front.node_top[fc[0].idx()], front.node_top[fc[1].idx()], front.node_top[fc[2].idx()]];
+        let top = [new_top[fc[0].idx()], new_top[fc[1].idx()], new_top[fc[2].idx()]];
+        match element(element_kind(mv), bot, top) {
+            Some(Element::Prism(c)) => mesh.prisms.push(c),
+            Some(Element::Pyramid(c)) => mesh.pyramids.push(c),
+            Some(Element::Tet(c)) => mesh.tets.push(c),
+            None => {}
+        }
+    }
+    for i in 0..nn {
+        if moving[i] {
+            front.node_top[i] = new_top[i];
+            front.node_pos[i] = img[i];
+            front.node_layer[i] += 1;
+        }
+    }
 }
 
 #[cfg(test)]

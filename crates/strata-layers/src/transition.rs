@@ -228,10 +228,115 @@ pub fn check_face_for_stop(
     if kind == FaceElement::None {
         return None;
     }
+    if kind == FaceElement::Prism {
+        // the usual case: both tests in one pass over the prism
+        if prism_certainly_stops_nothing(&bot, &top, qb, nb, quality_stop) {
+            return None;
+        }
+        return check_face_with_bottom(bot, top, moving, qb, nb);
+    }
     if rho_certainly_passes(&bot, &top, moving, qb, nb, quality_stop) && element_valid(kind, bot, top)? {
         return None;
     }
     check_face_with_bottom(bot, top, moving, qb, nb)
+}
+
+/// `rho_certainly_passes(bot, top, [true; 3], qb, nb, quality_stop) && prism_valid(prism)` for
+/// the prism `[bot | top]`, in one pass: the same certificate (the same floating-point
+/// operations, so the same answer) and then the exact validity of the twelve sub-tetrahedra of
+/// [`crate::quality::PRISM_SUBTETS`] by the semi-static filter of
+/// [`strata_predicates::orient3d_all_positive`] (the same bound over the six points), with the
+/// exact predicate for a determinant within the bound. The filter's determinants
+/// `a_z·m(b, c) + b_z·m(c, a) + c_z·m(a, b)` (`m(u, v) = u_x·v_y − v_x·u_y`, of the differences
+/// to the sub-tetrahedron's fourth corner, one of the top corners) reuse the lateral edges and
+/// the top edges of the certificate (negated: exact but for the sign of a zero, which no
+/// comparison sees) and share each minor between the sub-tetrahedra that use it; they are
+/// Shewchuk's values up to the sign of a zero, so the filter's bound holds for them.
+#[inline]
+pub fn prism_certainly_stops_nothing(
+    bot: &[[f64; 3]; 3],
+    top: &[[f64; 3]; 3],
+    qb: f64,
+    nb: [f64; 3],
+    quality_stop: f64,
+) -> bool {
+    use strata_predicates::{orient3d_filtered, orient3d_semi_static_bound, Sign};
+    if !(qb >= CERT_MIN_SHAPE && (0.0..=1.0).contains(&quality_stop)) {
+        return false;
+    }
+    #[inline(always)]
+    fn neg(a: [f64; 3]) -> [f64; 3] {
+        [-a[0], -a[1], -a[2]]
+    }
+    // the certificate, as `rho_certainly_passes` computes it
+    let (a, b, c) = (top[0], top[1], top[2]);
+    let (ba, ca, cb, ac) = (sub(b, a), sub(c, a), sub(c, b), sub(a, c));
+    let n = strata_mesh::geom::cross(ba, ca);
+    let s = dot(ba, ba) + dot(cb, cb) + dot(ac, ac);
+    if !(in_cert_range(dot(n, n)) && in_cert_range(s)) {
+        return false;
+    }
+    let c2 = quality_stop * quality_stop + RHO_CERT_MARGIN;
+    let top_k = c2 * (qb * qb) * (s * s);
+    let d = [sub(top[0], bot[0]), sub(top[1], bot[1]), sub(top[2], bot[2])];
+    let mut ok = true;
+    for dk in &d {
+        let l2 = dot(*dk, *dk);
+        let (db, dt) = (dot(*dk, nb), dot(*dk, n));
+        ok &= in_cert_range(l2) && db > 0.0 && dt > 0.0 && db * db >= c2 * l2 && 12.0 * (dt * dt) >= top_k * l2;
+    }
+    if !ok {
+        return false;
+    }
+    // validity: differences to top corner 0 (r3), 1 (r4), 2 (r5) of the prism's corners
+    // 0..=2 (bottom) and the top corners before it
+    let r3 = [neg(d[0]), sub(bot[1], a), sub(bot[2], a)];
+    let r4 = [sub(bot[0], b), neg(d[1]), sub(bot[2], b), neg(ba)];
+    let r5 = [sub(bot[0], c), sub(bot[1], c), neg(d[2]), ac, neg(cb)];
+    #[inline(always)]
+    fn m(u: [f64; 3], v: [f64; 3]) -> f64 {
+        u[0] * v[1] - v[0] * u[1]
+    }
+    let (m3_01, m3_02, m3_12) = (m(r3[0], r3[1]), m(r3[0], r3[2]), m(r3[1], r3[2]));
+    let (m4_01, m4_02, m4_03) = (m(r4[0], r4[1]), m(r4[0], r4[2]), m(r4[0], r4[3]));
+    let (m4_12, m4_13, m4_23) = (m(r4[1], r4[2]), m(r4[1], r4[3]), m(r4[2], r4[3]));
+    let (m5_01, m5_02, m5_03, m5_04) = (m(r5[0], r5[1]), m(r5[0], r5[2]), m(r5[0], r5[3]), m(r5[0], r5[4]));
+    let (m5_12, m5_13, m5_14) = (m(r5[1], r5[2]), m(r5[1], r5[3]), m(r5[1], r5[4]));
+    let (m5_23, m5_24, m5_34) = (m(r5[2], r5[3]), m(r5[2], r5[4]), m(r5[3], r5[4]));
+    // det(a, b, c) = a_z·m(b, c) + b_z·m(c, a) + c_z·m(a, b), m(v, u) = −m(u, v); in the order
+    // of PRISM_SUBTETS
+    let z = |r: &[[f64; 3]], i: usize| r[i][2];
+    let dets = [
+        z(&r3, 0) * m3_12 - z(&r3, 1) * m3_02 + z(&r3, 2) * m3_01, // 0 1 2 | 3
+        z(&r4, 0) * m4_12 - z(&r4, 1) * m4_02 + z(&r4, 2) * m4_01, // 0 1 2 | 4
+        z(&r5, 0) * m5_12 - z(&r5, 1) * m5_02 + z(&r5, 2) * m5_01, // 0 1 2 | 5
+        -z(&r5, 0) * m5_13 - z(&r5, 3) * m5_01 + z(&r5, 1) * m5_03, // 0 3 1 | 5
+        -z(&r5, 0) * m5_14 - z(&r5, 4) * m5_01 + z(&r5, 1) * m5_04, // 0 4 1 | 5
+        z(&r4, 0) * m4_23 - z(&r4, 2) * m4_03 + z(&r4, 3) * m4_02, // 0 2 3 | 4
+        -z(&r5, 0) * m5_24 - z(&r5, 4) * m5_02 + z(&r5, 2) * m5_04, // 0 4 2 | 5
+        z(&r5, 0) * m5_34 - z(&r5, 3) * m5_04 + z(&r5, 4) * m5_03, // 0 3 4 | 5
+        z(&r4, 1) * m4_23 - z(&r4, 2) * m4_13 + z(&r4, 3) * m4_12, // 1 2 3 | 4
+        z(&r5, 1) * m5_23 - z(&r5, 2) * m5_13 + z(&r5, 3) * m5_12, // 1 2 3 | 5
+        z(&r5, 1) * m5_34 - z(&r5, 3) * m5_14 + z(&r5, 4) * m5_13, // 1 3 4 | 5
+        z(&r5, 2) * m5_34 - z(&r5, 3) * m5_24 + z(&r5, 4) * m5_23, // 2 3 4 | 5
+    ];
+    let p = [bot[0], bot[1], bot[2], a, b, c];
+    let eps = orient3d_semi_static_bound(&p);
+    let mut certain = true;
+    for &x in &dets {
+        certain &= x < -eps;
+    }
+    certain
+        || crate::quality::PRISM_SUBTETS.iter().zip(&dets).all(|(t, &x)| {
+            // Shewchuk's sign: negative for a positive tetrahedron
+            if x < -eps {
+                true
+            } else if x > eps {
+                false
+            } else {
+                orient3d_filtered(&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]) == Sign::Positive
+            }
+        })
 }
 
 #[cfg(test)]
@@ -366,5 +471,61 @@ mod tests {
         assert_eq!(e, Element::Tet([0, 1, 2, 12]));
         let e = element(element_kind([true, false, false]), [0, 1, 2], [10, 1, 2]).unwrap();
         assert_eq!(e, Element::Tet([1, 2, 0, 10]));
+    }
+
+    /// The one-pass prism test is the certificate and the exact validity test, on random
+    /// prisms: good, tilted, inverted, exactly flat (coplanar corners, so determinants inside
+    /// the filter's bound), collapsed lateral edges, tiny and huge scales.
+    #[test]
+    fn one_pass_prism_test_is_certificate_and_validity() {
+        use crate::quality::prism_valid;
+        let mut rnd = crate::test_rng::xorshift(0x5851_f42d_4c95_7f2d);
+        let (mut yes, mut no, mut cert_not_valid) = (0, 0, 0);
+        for case in 0..80_000 {
+            let qs: f64 = [0.1, 0.0, 0.5, 1.0, 0.3, 1.5][case % 6];
+            let scale = [1.0, 1e-3, 1e3, 1e-30, 1e35, 1.0, 1.0][(case / 6) % 7];
+            let mut bot = [[0.0; 3]; 3];
+            for p in bot.iter_mut() {
+                for c in p.iter_mut() {
+                    *c = rnd() - 0.5;
+                }
+            }
+            if case % 5 == 0 {
+                // a flat bottom on z = 0 (exact zeros in the determinants)
+                for p in bot.iter_mut() {
+                    p[2] = 0.0;
+                }
+            }
+            let (_, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            let h = [0.05, 0.3, 1.0, 1e-9, 0.0][(case / 7) % 5];
+            let tilt = [0.0, 0.3, 1.5, 4.0][(case / 3) % 4];
+            let mut top = bot;
+            for k in 0..3 {
+                let d = [0, 1, 2].map(|j| nb[j] + tilt * (rnd() - 0.5));
+                top[k] = [0, 1, 2].map(|j| bot[k][j] + h * d[j]);
+            }
+            match case % 13 {
+                0 => top[1] = top[0],
+                1 => top[2] = bot[2],
+                2 => top = top.map(|p| [p[0], p[1], -p[2]]),
+                3 => top = bot.map(|p| [p[0] + 0.01, p[1], p[2] + 0.2]), // a translation
+                4 if case % 5 == 0 => {
+                    // flat top on z = h: the top and bottom planes parallel, exact coordinates
+                    top = bot.map(|p| [p[0], p[1], 0.25]);
+                    top[0][0] += 0.125;
+                }
+                _ => {}
+            }
+            let (bot, top) = (bot.map(|p| p.map(|c| c * scale)), top.map(|p| p.map(|c| c * scale)));
+            let (qb, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            let prism = [bot[0], bot[1], bot[2], top[0], top[1], top[2]];
+            let cert = rho_certainly_passes(&bot, &top, [true; 3], qb, nb, qs);
+            let want = cert && prism_valid(&prism);
+            assert_eq!(prism_certainly_stops_nothing(&bot, &top, qb, nb, qs), want, "case {case}: {bot:?} {top:?}");
+            yes += want as usize;
+            no += !want as usize;
+            cert_not_valid += (cert && !want) as usize;
+        }
+        assert!(yes > 10_000 && no > 10_000, "{yes} {no} {cert_not_valid}");
     }
 }
