@@ -116,6 +116,8 @@ pub(crate) fn march(
     let mut dir_min_dot = vec![0.0; nn];
     let mut new_top: Vec<VertexId> = Vec::with_capacity(nn);
     let mut stops: Vec<(usize, StopReason)> = Vec::new();
+    // the output's reservation made (see `commit_cells`)
+    let mut reserved = false;
     for m in 1..=p.num_layers {
         let t0 = Instant::now();
         // caller's per-node limits (indexed by surface vertex): a node at its limit stops
@@ -296,7 +298,7 @@ pub(crate) fn march(
         }
         // Commit.
         let tc = Instant::now();
-        commit_cells(front, mesh, &moving, &img, &mut new_top, (p.num_layers - m + 1) as usize);
+        commit_cells(front, mesh, &moving, &img, &mut new_top, (p.num_layers - m + 1) as usize, &mut reserved);
         checker.commit_layer(front);
         timings.commit += tc.elapsed().as_secs_f64();
     }
@@ -347,7 +349,8 @@ fn check_dirty_faces(
 
 /// The commit of one layer's cells: a new point per moving node (appended to the mesh, in
 /// node order), the element of every face, and the front moved to the new points.
-/// `layers_left` counts this layer and the ones after it.
+/// `layers_left` counts this layer and the ones after it; `reserved` tells whether the output
+/// has been reserved for the rest of the march.
 #[inline(never)]
 fn commit_cells(
     front: &mut Front,
@@ -356,6 +359,7 @@ fn commit_cells(
     img: &[[f64; 3]],
     new_top: &mut Vec<VertexId>,
     layers_left: usize,
+    reserved: &mut bool,
 ) {
     let (nn, nf) = (front.num_nodes(), front.num_faces());
     new_top.clear();
@@ -364,11 +368,16 @@ fn commit_cells(
     // stop), so this layer's counts times the layers left bound what the rest of the march
     // appends: reserved once (in the first layer that builds), instead of growing by
     // doubling (copies, and pages touched twice).
-    let new_points = moving.iter().filter(|&&b| b).count();
-    let new_prisms =
-        front.faces.iter().filter(|fc| moving[fc[0].idx()] && moving[fc[1].idx()] && moving[fc[2].idx()]).count();
-    mesh.points.reserve(new_points * layers_left);
-    mesh.prisms.reserve(new_prisms * layers_left);
+    // Later layers' reservations would be no-ops (their counts are at most this layer's), so
+    // the counts are made only until the first layer that builds.
+    if !*reserved {
+        let new_points = moving.iter().filter(|&&b| b).count();
+        let new_prisms =
+            front.faces.iter().filter(|fc| moving[fc[0].idx()] && moving[fc[1].idx()] && moving[fc[2].idx()]).count();
+        mesh.points.reserve(new_points * layers_left);
+        mesh.prisms.reserve(new_prisms * layers_left);
+        *reserved = new_points > 0;
+    }
     for i in 0..nn {
         if moving[i] {
             new_top[i] = VertexId::from_idx(mesh.points.len());
@@ -377,9 +386,22 @@ fn commit_cells(
     }
     for f in 0..nf {
         let fc = front.faces[f];
-        let mv = [moving[fc[0].idx()], moving[fc[1].idx()], moving[fc[2].idx()]];
-        let bot = [front.node_top[fc[0].idx()], front.node_top[fc[1].idx()], front.node_top[fc[2].idx()]];
-        let top = [new_top[fc[0].idx()], new_top[fc[1].idx()], new_top[fc[2].idx()]];
+        let (a, b, c) = (fc[0].idx(), fc[1].idx(), fc[2].idx());
+        let mv = [moving[a], moving[b], moving[c]];
+        if mv[0] & mv[1] & mv[2] {
+            // the usual case: `element(FaceElement::Prism, ..)`
+            mesh.prisms.push([
+                front.node_top[a],
+                front.node_top[b],
+                front.node_top[c],
+                new_top[a],
+                new_top[b],
+                new_top[c],
+            ]);
+            continue;
+        }
+        let bot = [front.node_top[a], front.node_top[b], front.node_top[c]];
+        let top = [new_top[a], new_top[b], new_top[c]];
         match element(element_kind(mv), bot, top) {
             Some(Element::Prism(c)) => mesh.prisms.push(c),
             Some(Element::Pyramid(c)) => mesh.pyramids.push(c),
