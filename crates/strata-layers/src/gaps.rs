@@ -128,7 +128,10 @@ impl NormalBuckets {
             members[b].push(t as u32);
         }
         let mut trees = Vec::new();
-        for ids in members {
+        // per point: the cone that last used it and its id among that cone's points
+        let mut seen: Vec<(u32, u32)> = vec![(u32::MAX, 0); points.len()];
+        let mut local: Vec<[f64; 3]> = Vec::new();
+        for (cone, ids) in members.into_iter().enumerate() {
             if ids.is_empty() {
                 continue;
             }
@@ -137,8 +140,23 @@ impl NormalBuckets {
             // cone half-angle, padded against the rounding of acos
             let rho =
                 ids.iter().map(|&t| dot(c, normals[t as usize]).clamp(-1.0, 1.0).acos()).fold(0.0, f64::max) + 1e-9;
-            let sub_tris: Vec<[u32; 3]> = ids.iter().map(|&t| tris[t as usize]).collect();
-            if let Ok(tree) = TriBvh::new(points, &sub_tris) {
+            // The tree over the cone's own points only (a tree keeps a copy of its points; the
+            // geometry, hence every query's answer, is the same as over all the points).
+            local.clear();
+            let sub_tris: Vec<[u32; 3]> = ids
+                .iter()
+                .map(|&t| {
+                    tris[t as usize].map(|v| {
+                        let s = &mut seen[v as usize];
+                        if s.0 != cone as u32 {
+                            *s = (cone as u32, local.len() as u32);
+                            local.push(points[v as usize]);
+                        }
+                        s.1
+                    })
+                })
+                .collect();
+            if let Ok(tree) = TriBvh::new(&local, &sub_tris) {
                 trees.push((tree, ids, c, rho));
             }
         }
