@@ -186,28 +186,53 @@ pub fn rho_certainly_passes(
     nb: [f64; 3],
     quality_stop: f64,
 ) -> bool {
-    if !(qb >= CERT_MIN_SHAPE && (0.0..=1.0).contains(&quality_stop)) {
-        return false;
-    }
-    // the top face's cross product and squared edge lengths, as `tri_shape_normal` has them
-    let (a, b, c) = (top[0], top[1], top[2]);
-    let n = strata_mesh::geom::cross(sub(b, a), sub(c, a));
-    let s = dot(sub(b, a), sub(b, a)) + dot(sub(c, b), sub(c, b)) + dot(sub(a, c), sub(a, c));
-    if !(in_cert_range(dot(n, n)) && in_cert_range(s)) {
-        return false;
-    }
-    let c2 = quality_stop * quality_stop + RHO_CERT_MARGIN;
-    let top_k = c2 * (qb * qb) * (s * s);
+    let Some(t) = CertTop::new(top, qb, quality_stop) else { return false };
     let mut ok = true;
     for k in 0..3 {
         if moving[k] {
-            let d = sub(top[k], bot[k]);
-            let l2 = dot(d, d);
-            let (db, dt) = (dot(d, nb), dot(d, n));
-            ok &= in_cert_range(l2) && db > 0.0 && dt > 0.0 && db * db >= c2 * l2 && 12.0 * (dt * dt) >= top_k * l2;
+            ok &= t.lateral_passes(sub(top[k], bot[k]), nb);
         }
     }
     ok
+}
+
+/// The top face's part of the certificate of [`rho_certainly_passes`]: its edges, cross
+/// product `n` and squared edge lengths `s` (as [`tri_shape_normal`] has them), and the bounds'
+/// constants. `None` (no certificate) outside the certificate's range.
+struct CertTop {
+    /// `b − a`, `c − b`, `a − c` of the top corners `a, b, c`.
+    ba: [f64; 3],
+    cb: [f64; 3],
+    ac: [f64; 3],
+    n: [f64; 3],
+    c2: f64,
+    top_k: f64,
+}
+
+impl CertTop {
+    #[inline(always)]
+    fn new(top: &[[f64; 3]; 3], qb: f64, quality_stop: f64) -> Option<Self> {
+        if !(qb >= CERT_MIN_SHAPE && (0.0..=1.0).contains(&quality_stop)) {
+            return None;
+        }
+        let (a, b, c) = (top[0], top[1], top[2]);
+        let (ba, ca, cb, ac) = (sub(b, a), sub(c, a), sub(c, b), sub(a, c));
+        let n = strata_mesh::geom::cross(ba, ca);
+        let s = dot(ba, ba) + dot(cb, cb) + dot(ac, ac);
+        if !(in_cert_range(dot(n, n)) && in_cert_range(s)) {
+            return None;
+        }
+        let c2 = quality_stop * quality_stop + RHO_CERT_MARGIN;
+        Some(Self { ba, cb, ac, n, c2, top_k: c2 * (qb * qb) * (s * s) })
+    }
+
+    /// The bounds for one moving corner with lateral edge `d` (bottom normal `nb`).
+    #[inline(always)]
+    fn lateral_passes(&self, d: [f64; 3], nb: [f64; 3]) -> bool {
+        let l2 = dot(d, d);
+        let (db, dt) = (dot(d, nb), dot(d, self.n));
+        in_cert_range(l2) && db > 0.0 && dt > 0.0 && db * db >= self.c2 * l2 && 12.0 * (dt * dt) >= self.top_k * l2
+    }
 }
 
 /// The element check of the layer loop: `None` when the face's element certainly stops nothing
@@ -261,29 +286,18 @@ pub fn prism_certainly_stops_nothing(
     quality_stop: f64,
 ) -> bool {
     use strata_predicates::{orient3d_filtered, orient3d_semi_static_bound, Sign};
-    if !(qb >= CERT_MIN_SHAPE && (0.0..=1.0).contains(&quality_stop)) {
-        return false;
-    }
     #[inline(always)]
     fn neg(a: [f64; 3]) -> [f64; 3] {
         [-a[0], -a[1], -a[2]]
     }
     // the certificate, as `rho_certainly_passes` computes it
+    let Some(t) = CertTop::new(top, qb, quality_stop) else { return false };
     let (a, b, c) = (top[0], top[1], top[2]);
-    let (ba, ca, cb, ac) = (sub(b, a), sub(c, a), sub(c, b), sub(a, c));
-    let n = strata_mesh::geom::cross(ba, ca);
-    let s = dot(ba, ba) + dot(cb, cb) + dot(ac, ac);
-    if !(in_cert_range(dot(n, n)) && in_cert_range(s)) {
-        return false;
-    }
-    let c2 = quality_stop * quality_stop + RHO_CERT_MARGIN;
-    let top_k = c2 * (qb * qb) * (s * s);
+    let (ba, ac, cb) = (t.ba, t.ac, t.cb);
     let d = [sub(top[0], bot[0]), sub(top[1], bot[1]), sub(top[2], bot[2])];
     let mut ok = true;
     for dk in &d {
-        let l2 = dot(*dk, *dk);
-        let (db, dt) = (dot(*dk, nb), dot(*dk, n));
-        ok &= in_cert_range(l2) && db > 0.0 && dt > 0.0 && db * db >= c2 * l2 && 12.0 * (dt * dt) >= top_k * l2;
+        ok &= t.lateral_passes(*dk, nb);
     }
     if !ok {
         return false;
