@@ -9,7 +9,8 @@ use crate::front::Front;
 /// Builds the cap. Its points are the layer mesh's points (same ids); its triangles are the
 /// final front faces (normal away from the wall, into the remaining fluid), with the patch of
 /// their wall triangle, in the order of the wall triangles in `surface` (by `face_src`,
-/// whatever the front's own numbering), followed by the non-wall triangles of the input with their patches.
+/// whatever the front's own numbering), followed by the non-wall triangles of the input with
+/// their patches.
 pub fn build_cap(surface: &SurfaceMesh, walls: &[bool], front: &Front, points: &[[f64; 3]]) -> SurfaceMesh {
     let mut tris: Vec<[VertexId; 3]> = Vec::with_capacity(surface.tris.len());
     let mut tri_patch: Vec<PatchId> = Vec::with_capacity(surface.tris.len());

@@ -7,7 +7,7 @@
 //! `180° + θ` otherwise (convex). β of a node is the mean over its edges; min and max are kept
 //! to detect saddles, which the mean hides.
 
-use strata_mesh::geom::{add, cross, dot, norm, normalize, sub};
+use strata_mesh::geom::{add, cross, dot, norm, sub};
 
 use crate::front::{Front, NodeClass};
 use crate::params::LayerTuning;
@@ -181,10 +181,9 @@ impl FrontGeometry {
             out.flat_min_dot.clear();
             out.flat_min_dot.resize(nn, f64::INFINITY);
             for (d, md) in out.flat_dir.iter_mut().zip(out.flat_min_dot.iter_mut()) {
-                let s = *d;
-                match normalize(s) {
-                    Some(u) if dot(s, s) > 1e-24 => *d = u,
-                    _ => {
+                match crate::directions::unit_of_sum(*d) {
+                    Some(u) => *d = u,
+                    None => {
                         *d = [0.0; 3];
                         *md = f64::NEG_INFINITY;
                     }
@@ -280,8 +279,8 @@ fn flat_deg_cos(flat_deg: f64) -> f64 {
 const FLAT_HALF_SHRINK: f64 = 1e-3;
 
 /// Cosine of a bit less than half the flat angle: normals all closer than that to one unit
-/// vector (one of them, or their normalised mean) are pairwise closer than `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds,
-/// the margin (`sin(flat)·flat·1e-3` on the cosine, 7.6e-6 at 5°) far above the rounding of
+/// vector (one of them, or their normalised mean) are pairwise closer than
+/// `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds, the margin (`sin(flat)·flat·1e-3` on the cosine, 7.6e-6 at 5°) far above the rounding of
 /// the dot products. `2.0` (never passes) for a flat angle below 0.1° or above 90°.
 #[inline]
 fn flat_half_cos(flat_deg: f64) -> f64 {

@@ -25,7 +25,13 @@ pub fn min_dot(d: [f64; 3], normals: &[[f64; 3]]) -> f64 {
 /// The quality `Q(d) = max_i ∠(d, n_i)` in degrees (lower is better).
 #[inline]
 pub fn q_angle_deg(d: [f64; 3], normals: &[[f64; 3]]) -> f64 {
-    min_dot(d, normals).clamp(-1.0, 1.0).acos().to_degrees()
+    q_angle_from_min_dot(min_dot(d, normals))
+}
+
+/// [`q_angle_deg`] from the direction's [`min_dot`] with the normals.
+#[inline]
+pub fn q_angle_from_min_dot(md: f64) -> f64 {
+    md.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
 /// True when `d·n_i ≥ sin(margin)` for every normal.
@@ -54,9 +60,17 @@ pub fn warm_start_keeps(a: f64, b: f64, allowance_deg: f64) -> bool {
 
 /// Normalised mean of the normals.
 pub fn mean_normal(normals: &[[f64; 3]]) -> Option<[f64; 3]> {
-    let s = normals.iter().fold([0.0; 3], |a, n| add(a, *n));
+    unit_of_sum(normals.iter().fold([0.0; 3], |a, n| add(a, *n)))
+}
+
+/// Squared length below which (inclusive) a sum of unit normals has no direction.
+const MIN_SUM_SQ: f64 = 1e-24;
+
+/// The direction of a sum of normals (as [`mean_normal`] takes it), `None` for a tiny sum.
+#[inline]
+pub fn unit_of_sum(s: [f64; 3]) -> Option<[f64; 3]> {
     let d = normalize(s)?;
-    (dot(s, s) > 1e-24).then_some(d)
+    (dot(s, s) > MIN_SUM_SQ).then_some(d)
 }
 
 /// Strategy I: greedy grouping of the normals (in the given order) such that all members of a
@@ -82,13 +96,11 @@ pub fn strategy_one(normals: &[[f64; 3]], group_deg: f64) -> Option<[f64; 3]> {
     for g in 0..ng {
         let sum = (0..normals.len()).filter(|&u| gid[u] == g).fold([0.0; 3], |a, u| add(a, normals[u]));
         // mean_normal of the group
-        if let Some(d) = normalize(sum) {
-            if dot(sum, sum) > 1e-24 {
-                s = add(s, d);
-            }
+        if let Some(d) = unit_of_sum(sum) {
+            s = add(s, d);
         }
     }
-    if dot(s, s) < 1e-24 {
+    if dot(s, s) < MIN_SUM_SQ {
         return None;
     }
     normalize(s)
@@ -106,7 +118,7 @@ fn strategy_one_grouped(normals: &[[f64; 3]], group_deg: f64) -> Option<[f64; 3]
     }
     let reps: Vec<[f64; 3]> = groups.iter().filter_map(|g| mean_normal(g)).collect();
     let s = reps.iter().fold([0.0; 3], |a, n| add(a, *n));
-    if dot(s, s) < 1e-24 {
+    if dot(s, s) < MIN_SUM_SQ {
         return None;
     }
     normalize(s)
@@ -266,11 +278,10 @@ pub fn marching_direction_min_dot(
     // `is_visible(d, normals, margin)` with the sine computed once
     let sin_margin = margin.to_radians().sin();
     // `q_angle_deg` from the `min_dot`
-    let q_of = |md: f64| md.clamp(-1.0, 1.0).acos().to_degrees();
     if flat || class == NodeClass::Flat {
         if let Some(d) = mean_normal(normals) {
             let md = min_dot(d, normals);
-            if md >= sin_margin && (flat || q_of(md) < t.early_exit_deg) {
+            if md >= sin_margin && (flat || q_angle_from_min_dot(md) < t.early_exit_deg) {
                 return Some((d, DirectionRule::Flat, md));
             }
         }
@@ -283,7 +294,7 @@ pub fn marching_direction_min_dot(
                 let md = min_dot(d, normals);
                 // visible first: the angle only matters for a visible candidate
                 if md >= sin_margin {
-                    let q = q_of(md);
+                    let q = q_angle_from_min_dot(md);
                     if q < best_q {
                         best_q = q;
                         *best = Some((d, rule, md));

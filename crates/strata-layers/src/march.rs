@@ -111,6 +111,8 @@ pub(crate) fn march(
     let mut step_scratch = StepScratch::default();
     let mut active_now: Vec<bool> = Vec::with_capacity(nn);
     let mut outcome: Vec<NodeDirection> = Vec::with_capacity(nn);
+    // the active nodes of a layer that take the general direction path
+    let mut general: Vec<u32> = Vec::with_capacity(nn);
     // per active node: `min_dot` of its direction with its face normals (for the smoothing)
     let mut dir_min_dot = vec![0.0; nn];
     let mut new_top: Vec<VertexId> = Vec::with_capacity(nn);
@@ -155,8 +157,8 @@ pub(crate) fn march(
         let sin_margin = t.visibility_margin_deg.to_radians().sin();
         let warm = m > 1 && t.warm_start_deg > 0.0;
         let flat_ready = |i: usize| geo.flat[i] && geo.flat_min_dot[i] >= sin_margin && !warm;
-        let general: Vec<u32> =
-            (0..nn as u32).filter(|&i| front.is_active(i as usize) && !flat_ready(i as usize)).collect();
+        general.clear();
+        general.extend((0..nn as u32).filter(|&i| front.is_active(i as usize) && !flat_ready(i as usize)));
         {
             let (fr, geo) = (&*front, &geo);
             general
