@@ -9,7 +9,7 @@
 
 use strata_mesh::geom::{add, cross, dot, norm, sub};
 
-use crate::front::{Front, NodeClass};
+use crate::front::{Front, NodeClass, NodeState};
 use crate::params::LayerTuning;
 
 /// Geometry of the current front, recomputed every layer.
@@ -34,8 +34,8 @@ pub struct FrontGeometry {
     /// normals (summed in `node_faces` order, as [`crate::directions::mean_normal`] sums them),
     /// the direction [`crate::directions::marching_direction`] gives a flat node; `[0; 3]` where
     /// `mean_normal` rejects the sum, and at a flat node with a zero face normal (degenerate
-    /// face). Meaningful at the active flat nodes; unset (stale) after
-    /// [`FrontGeometry::compute`].
+    /// face), and at the stopped nodes. Meaningful at the active flat nodes; unset (stale)
+    /// after [`FrontGeometry::compute`].
     pub flat_dir: Vec<[f64; 3]>,
     /// Per node: [`crate::directions::min_dot`] of [`FrontGeometry::flat_dir`] with its face
     /// normals, or `-inf` where `flat_dir` is `[0; 3]` for the reasons above. Meaningful at the
@@ -44,7 +44,6 @@ pub struct FrontGeometry {
     /// Work arrays of the per-layer computation, kept across layers (no per-layer allocation).
     needs_angles: Vec<bool>,
     count: Vec<u32>,
-    zero_normal: Vec<bool>,
     angle_edges: Vec<u32>,
 }
 
@@ -103,139 +102,146 @@ impl FrontGeometry {
     }
 
     fn compute_impl(front: &Front, out: &mut FrontGeometry, flat_deg: Option<f64>) {
+        let nn = front.num_nodes();
+        let mut count = std::mem::take(&mut out.count);
+        Self::faces_and_spacing(front, out, &mut count);
+        // whether a node needs its fluid angles (see compute_for_layer)
+        let mut needs_angles = std::mem::take(&mut out.needs_angles);
+        needs_angles.clear();
+        needs_angles.resize(nn, true);
+        out.flat.clear();
+        out.flat.resize(nn, false);
+        if let Some(deg) = flat_deg {
+            Self::flat_nodes(front, out, &mut needs_angles, deg);
+        }
+        Self::fluid_angles(front, out, &needs_angles);
+        for v in 0..nn {
+            let c = count[v].max(1) as f64;
+            out.beta[v] = if count[v] > 0 { out.beta[v] / c } else { 180.0 };
+            out.spacing[v] /= c;
+        }
+        out.needs_angles = needs_angles;
+        out.count = count;
+    }
+
+    /// One pass in face order: the normal and shape of each face, and the lengths of the
+    /// interior edges summed into `spacing` (each edge from its lower face, in (face, edge)
+    /// order) with their number per node in `count`.
+    fn faces_and_spacing(front: &Front, out: &mut FrontGeometry, count: &mut Vec<u32>) {
         let nf = front.num_faces();
         let nn = front.num_nodes();
         let pos = &front.node_pos;
-        let layer = flat_deg.is_some();
-        out.face_normal.clear();
-        out.face_shape.clear();
-        out.face_normal.reserve(nf);
-        out.face_shape.reserve(nf);
+        out.face_normal.resize(nf, [0.0; 3]);
+        out.face_shape.resize(nf, 0.0);
+        out.spacing.clear();
+        out.spacing.resize(nn, 0.0);
+        count.clear();
+        count.resize(nn, 0);
+        let spacing = &mut out.spacing;
+        let rows =
+            front.faces.iter().zip(&front.face_adj).zip(out.face_normal.iter_mut().zip(out.face_shape.iter_mut()));
+        for (f, ((t, adj), (normal, shape))) in rows.enumerate() {
+            let v = [t[0].idx(), t[1].idx(), t[2].idx()];
+            let (q, n, l2) = tri_shape_normal_lengths(pos[v[0]], pos[v[1]], pos[v[2]]);
+            *shape = q;
+            *normal = n;
+            // Edge `e` joins `v[e]` and `v[e + 1]`: its length is the root of `l2[e]` (the
+            // same products as `|v[e] − v[e + 1]|`, the difference only negated). It is the
+            // face's own when interior and the neighbour's index is higher (`adj / 3 > f`,
+            // i.e. `adj ≥ 3f + 3`). An edge not counted here adds `+0.0`, which leaves the
+            // sums (never `−0.0`) as they are: no branch on the edge.
+            let first_higher = 3 * f as u64 + 3;
+            for e in 0..3 {
+                let own = adj[e] != u32::MAX && adj[e] as u64 >= first_higher;
+                let len = l2[e].sqrt();
+                let len = if own { len } else { 0.0 };
+                let (a, b) = (v[e], v[(e + 1) % 3]);
+                spacing[a] += len;
+                spacing[b] += len;
+                count[a] += own as u32;
+                count[b] += own as u32;
+            }
+        }
+    }
+
+    /// The layer variant's flat test, per active node from its row of face normals (in
+    /// `node_faces` order, ascending, as [`crate::directions::mean_normal`] sums them): the
+    /// normalised mean (`flat_dir`), its `min_dot` with the normals (`flat_min_dot`), and
+    /// [`is_flat`] with the half-angle shortcut on that `min_dot`. Stopped nodes are not
+    /// flat and get `[0; 3]` and `-inf`.
+    fn flat_nodes(front: &Front, out: &mut FrontGeometry, needs_angles: &mut [bool], deg: f64) {
+        let nn = front.num_nodes();
+        let cos_flat = flat_deg_cos(deg);
+        let cos_half = flat_half_cos(deg);
+        out.flat_dir.clear();
+        out.flat_dir.resize(nn, [0.0; 3]);
+        out.flat_min_dot.clear();
+        out.flat_min_dot.resize(nn, f64::NEG_INFINITY);
+        let normals = &out.face_normal;
+        let rows = front.node_faces.offsets.windows(2).zip(&front.node_state);
+        let outs = out.flat.iter_mut().zip(out.flat_dir.iter_mut().zip(out.flat_min_dot.iter_mut()));
+        for (((w, state), (flat, (dir, md))), needs) in rows.zip(outs).zip(needs_angles.iter_mut()) {
+            if *state != NodeState::Active {
+                *needs = false;
+                continue;
+            }
+            let row = &front.node_faces.data[w[0] as usize..w[1] as usize];
+            let mut sum = [0.0; 3];
+            let mut zero = false;
+            for &f in row {
+                let n = normals[f as usize];
+                sum = add(sum, n);
+                zero |= n == [0.0; 3];
+            }
+            // the mean (as `mean_normal`: undefined for a tiny sum) and its `min_dot`, folded
+            // in row order; `[0; 3]` and `-inf` where undefined
+            let (d, m) = match crate::directions::unit_of_sum(sum) {
+                Some(d) => (d, row.iter().fold(f64::INFINITY, |m, &f| m.min(dot(d, normals[f as usize])))),
+                None => ([0.0; 3], f64::NEG_INFINITY),
+            };
+            // All normals within the half angle of their mean: flat without the pairs
+            // (a zero normal or an undefined mean never passes). Otherwise the pairs.
+            let is_flat = m > cos_half || is_flat_cos_row(normals, row, cos_flat);
+            *flat = is_flat;
+            *needs = !is_flat;
+            // a flat node with a zero normal: what `marching_direction`'s callers reject
+            if !(is_flat && zero) {
+                *dir = d;
+                *md = m;
+            }
+        }
+    }
+
+    /// The fluid angles of the interior edges with an end that needs them, in (face, edge)
+    /// order, folded into `beta` (the sums), `phi_min` and `phi_max`: first the list of those
+    /// edges (written without a branch per edge), then the angles.
+    fn fluid_angles(front: &Front, out: &mut FrontGeometry, needs_angles: &[bool]) {
+        let nf = front.num_faces();
+        let nn = front.num_nodes();
+        let pos = &front.node_pos;
         out.beta.clear();
         out.beta.resize(nn, 0.0);
         out.phi_min.clear();
         out.phi_min.resize(nn, 180.0);
         out.phi_max.clear();
         out.phi_max.resize(nn, 180.0);
-        out.spacing.clear();
-        out.spacing.resize(nn, 0.0);
-        out.flat.clear();
-        out.flat.resize(nn, false);
-        let mut count = std::mem::take(&mut out.count);
-        count.clear();
-        count.resize(nn, 0);
-        // The layer variant sums each node's face normals into `flat_dir` and marks the nodes
-        // with a zero (degenerate) normal: faces are visited in ascending order and every
-        // `node_faces` row is ascending, so each sum takes its terms in the order of
-        // `mean_normal` over the row (same bits).
-        let mut zero = std::mem::take(&mut out.zero_normal);
-        zero.clear();
-        if layer {
-            out.flat_dir.clear();
-            out.flat_dir.resize(nn, [0.0; 3]);
-            zero.resize(nn, false);
-        }
-        // One pass in face order: normal and shape of each face, the normal sums, and the
-        // lengths of the interior edges (each from its lower face, in (face, edge) order as
-        // before, so the spacing sums are unchanged).
-        for (f, t) in front.faces.iter().enumerate() {
-            let v = [t[0].idx(), t[1].idx(), t[2].idx()];
-            let (q, n, l2) = tri_shape_normal_lengths(pos[v[0]], pos[v[1]], pos[v[2]]);
-            out.face_shape.push(q);
-            out.face_normal.push(n);
-            if layer {
-                for &c in &v {
-                    out.flat_dir[c] = add(out.flat_dir[c], n);
-                }
-                if n == [0.0; 3] {
-                    for &c in &v {
-                        zero[c] = true;
-                    }
-                }
-            }
-            // Edge `e` joins `v[e]` and `v[e + 1]`: its length is the root of `l2[e]` (the
-            // same products as `|v[e] − v[e + 1]|`, the difference only negated). An edge not
-            // counted here (on the boundary, or counted at its lower face) adds `+0.0`, which
-            // leaves the sums (never `−0.0`) as they are: no branch on the edge.
-            let adj = front.face_adj[f];
-            for e in 0..3 {
-                let own = adj[e] != u32::MAX && (adj[e] / 3) as usize > f;
-                let len = l2[e].sqrt();
-                let len = if own { len } else { 0.0 };
-                let (a, b) = (v[e], v[(e + 1) % 3]);
-                out.spacing[a] += len;
-                out.spacing[b] += len;
-                count[a] += own as u32;
-                count[b] += own as u32;
-            }
-        }
-        // whether a node needs its fluid angles (see compute_for_layer)
-        let mut needs_angles = std::mem::take(&mut out.needs_angles);
-        needs_angles.clear();
-        needs_angles.resize(nn, true);
-        if let Some(deg) = flat_deg {
-            let cos_flat = flat_deg_cos(deg);
-            let cos_half = flat_half_cos(deg);
-            // the mean normal (as `mean_normal`: undefined for a tiny sum), `[0; 3]` and a
-            // `min_dot` of `-inf` where undefined
-            out.flat_min_dot.clear();
-            out.flat_min_dot.resize(nn, f64::INFINITY);
-            for (d, md) in out.flat_dir.iter_mut().zip(out.flat_min_dot.iter_mut()) {
-                match crate::directions::unit_of_sum(*d) {
-                    Some(u) => *d = u,
-                    None => {
-                        *d = [0.0; 3];
-                        *md = f64::NEG_INFINITY;
-                    }
-                }
-            }
-            // `min_dot` of each mean with its face normals, folded in face (= row) order
-            for (t, n) in front.faces.iter().zip(&out.face_normal) {
-                for c in t {
-                    let c = c.idx();
-                    out.flat_min_dot[c] = out.flat_min_dot[c].min(dot(out.flat_dir[c], *n));
-                }
-            }
-            let mut normals: Vec<[f64; 3]> = Vec::with_capacity(16);
-            for i in 0..nn {
-                if !front.is_active(i) {
-                    needs_angles[i] = false;
-                    continue;
-                }
-                // All normals within the half angle of their mean: flat without the pairs
-                // (a zero normal or an undefined mean never passes). Otherwise the pairs.
-                let flat = out.flat_min_dot[i] > cos_half || {
-                    normals.clear();
-                    normals.extend(front.node_faces.row(i).iter().map(|&f| out.face_normal[f as usize]));
-                    is_flat_cos(&normals, cos_flat)
-                };
-                out.flat[i] = flat;
-                needs_angles[i] = !flat;
-                if flat && zero[i] {
-                    // what `marching_direction`'s callers reject: no flat direction
-                    out.flat_dir[i] = [0.0; 3];
-                    out.flat_min_dot[i] = f64::NEG_INFINITY;
-                }
-            }
-        }
-        // The fluid angles of the edges with an end that needs them, in (face, edge) order:
-        // first the list of those edges (written without a branch per edge), then the angles.
         let mut list = std::mem::take(&mut out.angle_edges);
         if list.len() < 3 * nf {
             list.resize(3 * nf, 0);
         }
         let mut k = 0;
-        for (f, t) in front.faces.iter().enumerate() {
+        for (f, (t, adj)) in front.faces.iter().zip(&front.face_adj).enumerate() {
             let v = [t[0].idx(), t[1].idx(), t[2].idx()];
-            if !(needs_angles[v[0]] | needs_angles[v[1]] | needs_angles[v[2]]) {
+            let need = [needs_angles[v[0]], needs_angles[v[1]], needs_angles[v[2]]];
+            if !(need[0] | need[1] | need[2]) {
                 continue;
             }
-            let adj = front.face_adj[f];
+            let first_higher = 3 * f as u64 + 3;
             for e in 0..3 {
                 // an interior edge, taken at its lower face, with an end that needs the angle
-                let own = adj[e] != u32::MAX && (adj[e] / 3) as usize > f;
+                let own = adj[e] != u32::MAX && adj[e] as u64 >= first_higher;
                 list[k] = (3 * f + e) as u32;
-                k += (own & (needs_angles[v[e]] | needs_angles[v[(e + 1) % 3]])) as usize;
+                k += (own & (need[e] | need[(e + 1) % 3])) as usize;
             }
         }
         for &c in &list[..k] {
@@ -253,15 +259,21 @@ impl FrontGeometry {
             }
         }
         out.angle_edges = list;
-        for v in 0..nn {
-            let c = count[v].max(1) as f64;
-            out.beta[v] = if count[v] > 0 { out.beta[v] / c } else { 180.0 };
-            out.spacing[v] /= c;
-        }
-        out.needs_angles = needs_angles;
-        out.count = count;
-        out.zero_normal = zero;
     }
+}
+
+/// [`is_flat_cos`] of the normals of the faces `row`.
+#[inline]
+fn is_flat_cos_row(normals: &[[f64; 3]], row: &[u32], c: f64) -> bool {
+    for (i, &f) in row.iter().enumerate() {
+        let n = normals[f as usize];
+        for &g in &row[i + 1..] {
+            if dot(n, normals[g as usize]) <= c {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// True when every pair of the normals is within `flat_deg` (the paper's 5° flat test).
@@ -433,6 +445,17 @@ mod tests {
                     front.node_faces.row(i).iter().map(|&f| full.face_normal[f as usize]).collect();
                 let want_flat = front.is_active(i) && is_flat(&normals, t.flat_angle_deg);
                 assert_eq!(layer.flat[i], want_flat, "node {i}");
+                if front.is_active(i) {
+                    // the mean and its `min_dot` as the direction pass computes them, but
+                    // cleared at a flat node with a zero normal
+                    let zero = normals.contains(&[0.0; 3]);
+                    let (d, md) = match crate::directions::mean_normal(&normals) {
+                        Some(d) if !(want_flat && zero) => (d, crate::directions::min_dot(d, &normals)),
+                        _ => ([0.0; 3], f64::NEG_INFINITY),
+                    };
+                    assert_eq!(layer.flat_dir[i].map(f64::to_bits), d.map(f64::to_bits), "node {i}");
+                    assert_eq!(layer.flat_min_dot[i].to_bits(), md.to_bits(), "node {i}");
+                }
                 if want_flat {
                     flat += 1;
                     assert!(layer.phi_min[i] >= 180.0 - t.flat_angle_deg, "node {i}");
