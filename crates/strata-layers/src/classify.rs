@@ -41,6 +41,9 @@ pub struct FrontGeometry {
     /// normals, or `-inf` where `flat_dir` is `[0; 3]` for the reasons above. Meaningful at the
     /// active flat nodes; unset (stale) after [`FrontGeometry::compute`].
     pub flat_min_dot: Vec<f64>,
+    /// Per node after [`FrontGeometry::compute_for_layer`]: active with a zero face normal (a
+    /// degenerate face); unset (stale) after [`FrontGeometry::compute`].
+    pub degenerate: Vec<bool>,
     /// Work arrays of the per-layer computation, kept across layers (no per-layer allocation).
     needs_angles: Vec<bool>,
     count: Vec<u32>,
@@ -177,10 +180,13 @@ impl FrontGeometry {
         out.flat_dir.resize(nn, [0.0; 3]);
         out.flat_min_dot.clear();
         out.flat_min_dot.resize(nn, f64::NEG_INFINITY);
+        out.degenerate.clear();
+        out.degenerate.resize(nn, false);
         let normals = &out.face_normal;
         let rows = front.node_faces.offsets.windows(2).zip(&front.node_state);
         let outs = out.flat.iter_mut().zip(out.flat_dir.iter_mut().zip(out.flat_min_dot.iter_mut()));
-        for (((w, state), (flat, (dir, md))), needs) in rows.zip(outs).zip(needs_angles.iter_mut()) {
+        let rows = rows.zip(needs_angles.iter_mut().zip(out.degenerate.iter_mut()));
+        for (((w, state), (needs, degenerate)), (flat, (dir, md))) in rows.zip(outs) {
             if *state != NodeState::Active {
                 *needs = false;
                 continue;
@@ -204,6 +210,7 @@ impl FrontGeometry {
             let is_flat = m > cos_half || is_flat_cos_row(normals, row, cos_flat);
             *flat = is_flat;
             *needs = !is_flat;
+            *degenerate = zero;
             // a flat node with a zero normal: what `marching_direction`'s callers reject
             if !(is_flat && zero) {
                 *dir = d;
@@ -295,7 +302,7 @@ const FLAT_HALF_SHRINK: f64 = 1e-3;
 /// `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds, the margin (`sin(flat)·flat·1e-3` on the cosine, 7.6e-6 at 5°) far above the rounding of
 /// the dot products. `2.0` (never passes) for a flat angle below 0.1° or above 90°.
 #[inline]
-fn flat_half_cos(flat_deg: f64) -> f64 {
+pub(crate) fn flat_half_cos(flat_deg: f64) -> f64 {
     if (0.1..=90.0).contains(&flat_deg) {
         (0.5 * flat_deg * (1.0 - FLAT_HALF_SHRINK)).to_radians().cos()
     } else {
@@ -449,6 +456,7 @@ mod tests {
                     // the mean and its `min_dot` as the direction pass computes them, but
                     // cleared at a flat node with a zero normal
                     let zero = normals.contains(&[0.0; 3]);
+                    assert_eq!(layer.degenerate[i], zero, "node {i}");
                     let (d, md) = match crate::directions::mean_normal(&normals) {
                         Some(d) if !(want_flat && zero) => (d, crate::directions::min_dot(d, &normals)),
                         _ => ([0.0; 3], f64::NEG_INFINITY),

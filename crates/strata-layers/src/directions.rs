@@ -34,6 +34,80 @@ pub fn q_angle_from_min_dot(md: f64) -> f64 {
     md.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
+/// Half-width, on the cosine, of the band around a [`QLimit`]'s cosine inside which the angle
+/// itself is computed: far above the rounding of the cosine, of `acos` and of `to_degrees`
+/// (a few 1e-16 on the cosine, a few 1e-13° on the angle), so outside the band the cosine alone
+/// gives the answer of the angle test.
+pub const Q_COS_BAND: f64 = 1e-9;
+
+/// A bound on the quality angle `Q(d)`, with its cosine computed once.
+#[derive(Clone, Copy, Debug)]
+pub struct QLimit {
+    deg: f64,
+    /// `cos(deg)`, or NaN (no shortcut) for a bound outside `[1e-3°, 179°]`.
+    cos: f64,
+}
+
+impl QLimit {
+    /// The bound `deg` (degrees).
+    pub fn new(deg: f64) -> Self {
+        let cos = if (1e-3..=179.0).contains(&deg) { deg.to_radians().cos() } else { f64::NAN };
+        Self { deg, cos }
+    }
+
+    /// `q_angle_from_min_dot(md) < deg`. `acos` is decreasing with a slope of magnitude at
+    /// least 1, so a cosine more than [`Q_COS_BAND`] above `cos(deg)` is an angle more than
+    /// 1e-9 rad below `deg` (and below it likewise): the rounding cannot change the answer,
+    /// and only a cosine inside the band needs the `acos`.
+    #[inline]
+    pub fn below(&self, md: f64) -> bool {
+        let c = md.clamp(-1.0, 1.0);
+        if c > self.cos + Q_COS_BAND {
+            return true;
+        }
+        if c < self.cos - Q_COS_BAND {
+            return false;
+        }
+        q_angle_from_min_dot(md) < self.deg
+    }
+}
+
+/// The thresholds of [`marching_direction`], computed once from the tuning (the layer loop
+/// makes them once per march instead of once per node).
+#[derive(Clone, Copy, Debug)]
+pub struct DirectionLimits {
+    /// `sin` of the visibility margin: `d` is visible when `min_dot(d, ·) ≥ sin_margin`.
+    pub sin_margin: f64,
+    margin_deg: f64,
+    group_deg: f64,
+    /// `cos` of Strategy I's grouping angle.
+    cos_group: f64,
+    /// Cosine of a bit less than half the grouping angle: normals all closer than that to
+    /// their mean are pairwise closer than the grouping angle, so Strategy I makes one group.
+    cos_half_group: f64,
+    early_exit: QLimit,
+}
+
+impl DirectionLimits {
+    /// The limits of the tuning `t`.
+    pub fn new(t: &LayerTuning) -> Self {
+        Self {
+            sin_margin: t.visibility_margin_deg.to_radians().sin(),
+            margin_deg: t.visibility_margin_deg,
+            group_deg: t.group_angle_deg,
+            cos_group: t.group_angle_deg.to_radians().cos(),
+            cos_half_group: crate::classify::flat_half_cos(t.group_angle_deg),
+            early_exit: QLimit::new(t.early_exit_deg),
+        }
+    }
+
+    /// `q_angle_from_min_dot(md) < early_exit_deg` (the hill climbing's early exit).
+    #[inline]
+    pub fn exits_early(&self, md: f64) -> bool {
+        self.early_exit.below(md)
+    }
+}
+
 /// True when `d·n_i ≥ sin(margin)` for every normal.
 #[inline]
 pub fn is_visible(d: [f64; 3], normals: &[[f64; 3]], margin_deg: f64) -> bool {
@@ -76,13 +150,17 @@ pub fn unit_of_sum(s: [f64; 3]) -> Option<[f64; 3]> {
 /// Strategy I: greedy grouping of the normals (in the given order) such that all members of a
 /// group are less than `group_deg` apart; the result is the mean of the group means.
 pub fn strategy_one(normals: &[[f64; 3]], group_deg: f64) -> Option<[f64; 3]> {
+    strategy_one_cos(normals, group_deg, group_deg.to_radians().cos())
+}
+
+/// [`strategy_one`] with `c = cos(group_deg)` given.
+fn strategy_one_cos(normals: &[[f64; 3]], group_deg: f64, c: f64) -> Option<[f64; 3]> {
     const MAX: usize = 64;
     if normals.len() > MAX {
         return strategy_one_grouped(normals, group_deg);
     }
     // Same grouping and sums as `strategy_one_grouped`, without allocating: group ids per
     // normal, members summed in insertion (= index) order, groups in creation order.
-    let c = group_deg.to_radians().cos();
     let mut gid = [0u8; MAX];
     let mut ng = 0u8;
     for (t, n) in normals.iter().enumerate() {
@@ -100,6 +178,17 @@ pub fn strategy_one(normals: &[[f64; 3]], group_deg: f64) -> Option<[f64; 3]> {
             s = add(s, d);
         }
     }
+    if dot(s, s) < MIN_SUM_SQ {
+        return None;
+    }
+    normalize(s)
+}
+
+/// [`strategy_one`] of normals that make one group, from their normalised mean `d` (as
+/// [`mean_normal`] gives it): the mean of the one group mean.
+#[inline]
+fn strategy_one_of_one_group(d: [f64; 3]) -> Option<[f64; 3]> {
+    let s = add([0.0; 3], d);
     if dot(s, s) < MIN_SUM_SQ {
         return None;
     }
@@ -274,19 +363,36 @@ pub fn marching_direction_min_dot(
     flat: bool,
     t: &LayerTuning,
 ) -> Option<([f64; 3], DirectionRule, f64)> {
-    let margin = t.visibility_margin_deg;
-    // `is_visible(d, normals, margin)` with the sine computed once
-    let sin_margin = margin.to_radians().sin();
-    // `q_angle_deg` from the `min_dot`
+    marching_direction_with(normals, class, flat, &DirectionLimits::new(t), None)
+}
+
+/// [`marching_direction_min_dot`] with the limits given, and optionally `mean = (d, md)`: the
+/// normals' [`mean_normal`] `d` and its [`min_dot`] `md`, as the layer loop's geometry pass has
+/// them (`md = -inf`: not known). The same result, bit for bit, with or without `mean`: the
+/// flat rule takes the mean given, and when every normal is within half the grouping angle of
+/// it Strategy I makes one group, whose mean is that mean (the grouping is skipped).
+pub fn marching_direction_with(
+    normals: &[[f64; 3]],
+    class: NodeClass,
+    flat: bool,
+    lim: &DirectionLimits,
+    mean: Option<([f64; 3], f64)>,
+) -> Option<([f64; 3], DirectionRule, f64)> {
+    let sin_margin = lim.sin_margin;
+    let mean = mean.filter(|&(_, md)| md != f64::NEG_INFINITY);
     if flat || class == NodeClass::Flat {
-        if let Some(d) = mean_normal(normals) {
-            let md = min_dot(d, normals);
-            if md >= sin_margin && (flat || q_angle_from_min_dot(md) < t.early_exit_deg) {
+        let dm = match mean {
+            Some(dm) => Some(dm),
+            None => mean_normal(normals).map(|d| (d, min_dot(d, normals))),
+        };
+        if let Some((d, md)) = dm {
+            if md >= sin_margin && (flat || lim.exits_early(md)) {
                 return Some((d, DirectionRule::Flat, md));
             }
         }
     }
     let mut best: Option<([f64; 3], DirectionRule, f64)> = None;
+    // the best visible candidate's `min_dot` and, once needed, its angle
     let mut best_q = f64::INFINITY;
     let mut consider =
         |d: Option<[f64; 3]>, rule: DirectionRule, best: &mut Option<([f64; 3], DirectionRule, f64)>| -> bool {
@@ -294,6 +400,11 @@ pub fn marching_direction_min_dot(
                 let md = min_dot(d, normals);
                 // visible first: the angle only matters for a visible candidate
                 if md >= sin_margin {
+                    // the first visible candidate wins without its angle when it exits early
+                    if best.is_none() && lim.exits_early(md) {
+                        *best = Some((d, rule, md));
+                        return true;
+                    }
                     let q = q_angle_from_min_dot(md);
                     if q < best_q {
                         best_q = q;
@@ -301,12 +412,16 @@ pub fn marching_direction_min_dot(
                     }
                 }
             }
-            best_q < t.early_exit_deg
+            best_q < lim.early_exit.deg
         };
-    if consider(strategy_one(normals, t.group_angle_deg), DirectionRule::GroupMean, &mut best) {
+    let one = match mean {
+        Some((d, md)) if md > lim.cos_half_group => strategy_one_of_one_group(d),
+        _ => strategy_one_cos(normals, lim.group_deg, lim.cos_group),
+    };
+    if consider(one, DirectionRule::GroupMean, &mut best) {
         return best;
     }
-    if consider(strategy_two(normals, margin), DirectionRule::WedgeBisector, &mut best) {
+    if consider(strategy_two(normals, lim.margin_deg), DirectionRule::WedgeBisector, &mut best) {
         return best;
     }
     consider(strategy_three(normals), DirectionRule::MostNormal, &mut best);
@@ -417,6 +532,133 @@ mod tests {
         // normals not in any open hemisphere
         let ns = [X, Y, Z, n([-1.0, -1.0, -1.0])];
         assert!(strategy_three(&ns).is_none());
+    }
+
+    /// [`QLimit::below`] gives the answer of the angle, on random cosines, cosines right at
+    /// the bound's cosine (within a few ulps and within the band), out-of-range ones, and
+    /// bounds inside and outside the shortcut's range.
+    #[test]
+    fn q_limit_is_the_angle_test() {
+        let mut u = crate::test_rng::xorshift(0x5851_f42d_4c95_7f2d);
+        for deg in [0.0, 1e-4, 1e-3, 2.0, 30.0, 45.0, 89.9, 90.0, 120.0, 179.0, 180.0] {
+            let lim = QLimit::new(deg);
+            let c = deg.to_radians().cos();
+            for k in 0..100_000 {
+                let md = match k % 5 {
+                    0 => u() * 2.4 - 1.2,
+                    1 => f64::from_bits(c.to_bits().wrapping_add((u() * 64.0) as u64).wrapping_sub(32)),
+                    2 => c + (u() - 0.5) * 4.0 * Q_COS_BAND,
+                    3 => c + (u() - 0.5) * 1e-6,
+                    _ => c + (u() - 0.5) * 1e-3,
+                };
+                assert_eq!(lim.below(md), q_angle_from_min_dot(md) < deg, "{deg} {md}");
+            }
+        }
+    }
+
+    /// The hill climbing as it was before [`DirectionLimits`]: every angle by `acos`, the
+    /// thresholds from the tuning per call (the reference of the test below).
+    fn reference_direction(
+        normals: &[[f64; 3]],
+        class: NodeClass,
+        flat: bool,
+        t: &LayerTuning,
+    ) -> Option<([f64; 3], DirectionRule, f64)> {
+        let sin_margin = t.visibility_margin_deg.to_radians().sin();
+        if flat || class == NodeClass::Flat {
+            if let Some(d) = mean_normal(normals) {
+                let md = min_dot(d, normals);
+                if md >= sin_margin && (flat || q_angle_from_min_dot(md) < t.early_exit_deg) {
+                    return Some((d, DirectionRule::Flat, md));
+                }
+            }
+        }
+        let mut best = None;
+        let mut best_q = f64::INFINITY;
+        let candidates = [
+            (strategy_one(normals, t.group_angle_deg), DirectionRule::GroupMean),
+            (strategy_two(normals, t.visibility_margin_deg), DirectionRule::WedgeBisector),
+            (strategy_three(normals), DirectionRule::MostNormal),
+        ];
+        for (d, rule) in candidates {
+            if let Some(d) = d {
+                let md = min_dot(d, normals);
+                if md >= sin_margin {
+                    let q = q_angle_from_min_dot(md);
+                    if q < best_q {
+                        best_q = q;
+                        best = Some((d, rule, md));
+                    }
+                }
+            }
+            if best_q < t.early_exit_deg {
+                break;
+            }
+        }
+        best
+    }
+
+    /// Random sets of normals around a random axis, spread across the grouping and early-exit
+    /// angles.
+    fn random_normal_sets(seed: u64, count: usize) -> Vec<Vec<[f64; 3]>> {
+        let mut rnd = crate::test_rng::xorshift(seed);
+        (0..count)
+            .map(|_| {
+                let k = 1 + (rnd() * 9.0) as usize;
+                let spread = (80.0 * rnd() * rnd()).to_radians();
+                let axis = n([rnd() - 0.5, rnd() - 0.5, rnd() - 0.5]);
+                (0..k)
+                    .map(|_| {
+                        let t = n(cross(axis, [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5]));
+                        let a = spread * rnd();
+                        n(add(scale(axis, a.cos()), scale(t, a.sin())))
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// [`marching_direction_min_dot`] gives the reference's bits, and [`marching_direction_with`]
+    /// gives them too with the mean
+    /// given, with the mean marked unknown and without it, for every class and flat flag; the
+    /// one-group shortcut of Strategy I (every normal within half the grouping angle of the
+    /// mean) gives what the grouping gives, and is taken often.
+    #[test]
+    fn direction_with_the_mean_given_is_the_plain_direction() {
+        let bits = |r: Option<([f64; 3], DirectionRule, f64)>| {
+            r.map(|(d, rule, md)| (d.map(f64::to_bits), rule, md.to_bits()))
+        };
+        let (mut one_group, mut by_rule) = (0, [0usize; 4]);
+        for t in
+            [LayerTuning::default(), LayerTuning { group_angle_deg: 10.0, early_exit_deg: 5.0, ..Default::default() }]
+        {
+            let lim = DirectionLimits::new(&t);
+            for ns in random_normal_sets(0x1234_5678_9abc_def1, 20_000) {
+                let mean = mean_normal(&ns).map(|d| (d, min_dot(d, &ns)));
+                if let Some((d, md)) = mean {
+                    if md > lim.cos_half_group {
+                        one_group += 1;
+                        let a = strategy_one(&ns, t.group_angle_deg).map(|d| d.map(f64::to_bits));
+                        assert_eq!(strategy_one_of_one_group(d).map(|d| d.map(f64::to_bits)), a, "{ns:?}");
+                    }
+                }
+                for class in [NodeClass::Flat, NodeClass::Convex, NodeClass::Concave, NodeClass::Saddle] {
+                    for flat in [false, true] {
+                        let want = bits(reference_direction(&ns, class, flat, &t));
+                        assert_eq!(bits(marching_direction_min_dot(&ns, class, flat, &t)), want, "{ns:?}");
+                        assert_eq!(bits(marching_direction_with(&ns, class, flat, &lim, mean)), want, "{ns:?}");
+                        let unknown = Some(([0.0; 3], f64::NEG_INFINITY));
+                        assert_eq!(bits(marching_direction_with(&ns, class, flat, &lim, unknown)), want);
+                        assert_eq!(bits(marching_direction_with(&ns, class, flat, &lim, None)), want);
+                        if let Some((_, rule, _)) = marching_direction_min_dot(&ns, class, flat, &t) {
+                            by_rule[rule as usize] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(one_group > 5_000, "{one_group}");
+        assert!(by_rule.iter().all(|&c| c > 100), "{by_rule:?}");
     }
 
     /// The shortcut of [`warm_start_keeps`] gives the answer of the two angles, on random,

@@ -21,7 +21,7 @@ use strata_mesh::{VertexId, VolumeMesh};
 use rayon::prelude::*;
 
 use crate::classify::{classify_with_flat, FrontGeometry};
-use crate::directions::{marching_direction_min_dot, min_dot, warm_start_keeps};
+use crate::directions::{marching_direction_with, min_dot, warm_start_keeps, DirectionLimits};
 use crate::distances::{compute_steps_with, StepScratch};
 use crate::front::{Front, NodeClass, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
@@ -148,17 +148,39 @@ pub(crate) fn march(
         }
         FrontGeometry::compute_for_layer(front, &mut geo, t.flat_angle_deg);
         // Class and direction per node: a pure function of the front and its geometry.
-        // A flat node with its mean normal visible (the usual case) takes the direction
-        // `marching_direction` gives it, found by the geometry pass; the warm start needs the
-        // normals, so then every node takes the general path. The general path runs on its
-        // nodes (in node order) in parallel; all results are applied per node (same bits for
-        // any thread count).
-        // `is_visible(prev, normals, margin)` is `min_dot(prev, normals) >= sin_margin`
-        let sin_margin = t.visibility_margin_deg.to_radians().sin();
+        // A node whose direction is its mean normal, found by the geometry pass, takes it in a
+        // plain loop: a flat node with that mean visible (the usual case), and a node that is
+        // not flat but classified flat by its angles, with no degenerate face and the mean
+        // visible and within the early-exit angle (what `marching_direction` gives it). The
+        // warm start needs the normals, so then every node takes the general path. The general
+        // path runs on its nodes (in node order) in parallel, given the geometry pass's mean;
+        // all results are applied per node (same bits for any thread count).
+        let lim = DirectionLimits::new(t);
+        let sin_margin = lim.sin_margin;
         let warm = m > 1 && t.warm_start_deg > 0.0;
-        let flat_ready = |i: usize| geo.flat[i] && geo.flat_min_dot[i] >= sin_margin && !warm;
+        let mean_ready = |i: usize| {
+            let md = geo.flat_min_dot[i];
+            !warm
+                && md >= sin_margin
+                && (geo.flat[i]
+                    || (!geo.degenerate[i]
+                        && classify_with_flat(false, geo.beta[i], geo.phi_min[i], geo.phi_max[i], t)
+                            == NodeClass::Flat
+                        && lim.exits_early(md)))
+        };
         general.clear();
-        general.extend((0..nn as u32).filter(|&i| front.is_active(i as usize) && !flat_ready(i as usize)));
+        for i in 0..nn {
+            if !front.is_active(i) {
+                continue;
+            }
+            if mean_ready(i) {
+                front.node_class[i] = NodeClass::Flat;
+                front.node_dir[i] = geo.flat_dir[i];
+                dir_min_dot[i] = geo.flat_min_dot[i];
+            } else {
+                general.push(i as u32);
+            }
+        }
         {
             let (fr, geo) = (&*front, &geo);
             general
@@ -168,19 +190,15 @@ pub(crate) fn march(
                     || Vec::with_capacity(16),
                     |normals: &mut Vec<[f64; 3]>, &i| {
                         let i = i as usize;
-                        normals.clear();
-                        let mut degenerate = false;
-                        for &f in fr.node_faces.row(i) {
-                            let n = geo.face_normal[f as usize];
-                            degenerate |= n == [0.0; 3];
-                            normals.push(n);
-                        }
-                        if degenerate {
+                        if geo.degenerate[i] {
                             return NodeDirection::Degenerate;
                         }
+                        normals.clear();
+                        normals.extend(fr.node_faces.row(i).iter().map(|&f| geo.face_normal[f as usize]));
                         let flat = geo.flat[i];
                         let class = classify_with_flat(flat, geo.beta[i], geo.phi_min[i], geo.phi_max[i], t);
-                        match marching_direction_min_dot(normals, class, flat, t) {
+                        let mean = Some((geo.flat_dir[i], geo.flat_min_dot[i]));
+                        match marching_direction_with(normals, class, flat, &lim, mean) {
                             Some((d, _, md)) => {
                                 // Warm start: keep last layer's smoothed direction while it stays
                                 // visible and not much worse than the fresh one, so that the
@@ -199,13 +217,6 @@ pub(crate) fn march(
                     },
                 )
                 .collect_into_vec(&mut outcome);
-        }
-        for i in 0..nn {
-            if front.is_active(i) && flat_ready(i) {
-                front.node_class[i] = NodeClass::Flat;
-                front.node_dir[i] = geo.flat_dir[i];
-                dir_min_dot[i] = geo.flat_min_dot[i];
-            }
         }
         for (&i, o) in general.iter().zip(outcome.drain(..)) {
             let i = i as usize;
