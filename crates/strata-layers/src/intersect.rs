@@ -1172,6 +1172,33 @@ mod tests {
         count
     }
 
+    /// The skin list holds exactly the unordered pairs of triangles sharing no vertex whose
+    /// skins overlap, each once, and every triangle's skin is the union of its corners' (brute
+    /// force over all pairs). Returns the number of listed pairs.
+    fn assert_skin_list_exact(c: &IntersectionChecker) -> usize {
+        let tris = &c.tris;
+        for (f, t) in tris.iter().enumerate() {
+            let ps = &c.point_skin;
+            let u = ps[t[0] as usize].union(&ps[t[1] as usize]).union(&ps[t[2] as usize]);
+            assert_eq!(c.skin[f], u, "skin of {f}");
+        }
+        let mut got: Vec<(u32, u32)> = c.skin_pairs.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+        got.sort_unstable();
+        let n = got.len();
+        got.dedup();
+        assert_eq!(got.len(), n, "a pair listed twice");
+        let mut want = Vec::new();
+        for a in 0..tris.len() {
+            for b in a + 1..tris.len() {
+                if !share_vertex(tris[a], tris[b]) && c.skin[a].overlaps(&c.skin[b]) {
+                    want.push((a as u32, b as u32));
+                }
+            }
+        }
+        assert_eq!(got, want);
+        n
+    }
+
     /// Several layers of the front of `s` (walls `walls`) marching on from `centre(p)` outwards
     /// (steady directions and growing steps, a few nodes jumping ahead, one layer of much
     /// larger steps), each checked twice as the layer loop does (all moving nodes, then
@@ -1188,6 +1215,7 @@ mod tests {
         let mut seen = [0usize; 3];
         let mut rebuilds = [0usize; 2];
         let mut broad = 0;
+        let mut listed = 0;
         for seed in 0..seeds {
             let mut front = Front::build(s, walls, 1e-3).unwrap();
             let nn = front.num_nodes();
@@ -1228,6 +1256,9 @@ mod tests {
                     let mut stops = Vec::new();
                     checker.check_layer(&front, &img, &moving, &mut stops);
                     broad += assert_broad_phase_complete(&checker, &front, &moving);
+                    if checker.skins_valid {
+                        listed += assert_skin_list_exact(&checker);
+                    }
                     let got = stop_codes(nn, &stops);
                     assert_eq!(got, want, "seed {seed} layer {layer}");
                     for (i, &v) in want.iter().enumerate() {
@@ -1249,6 +1280,8 @@ mod tests {
             rebuilds[0] += checker.skin_rebuilds[0];
             rebuilds[1] += checker.skin_rebuilds[1];
         }
+        // the skin lists were checked, and were not trivial
+        assert!(listed > 1000, "{listed}");
         (seen, rebuilds, broad)
     }
 
