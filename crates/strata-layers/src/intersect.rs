@@ -81,12 +81,10 @@ pub struct IntersectionChecker {
     /// Per point its box in the current check: a moving node's `seg_r`, another point's
     /// position (set for the nodes of triangles).
     point_box: Vec<Aabb>,
-    /// The tree box of a triangle in the current check, the union of its corners' point boxes
-    /// (it contains the triangle at its old and new position and its owned nodes' `seg_r`),
-    /// computed when a listed pair first needs it (`box_stamp[f] == stamp`).
+    /// The tree box of each triangle in the current check, the union of its corners' point
+    /// boxes (it contains the triangle at its old and new position and its owned nodes'
+    /// `seg_r`).
     box_tree: Vec<Aabb>,
-    box_stamp: Vec<u32>,
-    stamp: u32,
     pairs: Vec<(u32, u32)>,
     /// The pairs of triangles sharing a vertex are fixed (the topology never changes) and
     /// their boxes always overlap (they share a point), so the tree would report every one of
@@ -484,8 +482,6 @@ impl IntersectionChecker {
             face_moves: vec![false; ntris],
             point_box: point_skin.clone(),
             box_tree: vec![Aabb::EMPTY; ntris],
-            box_stamp: vec![0; ntris],
-            stamp: 0,
             pairs: Vec::new(),
             edge_pairs,
             cand_start,
@@ -555,16 +551,31 @@ impl IntersectionChecker {
             if self.owner[i] == u32::MAX {
                 continue;
             }
+            let sk = &self.point_skin[i];
             let inside = if moving[i] {
-                let seg_r = owned_at(old, pts, step, prox, i).seg_r;
-                valid &= seg_r.is_valid();
-                self.point_box[i] = seg_r;
-                box_contains(&self.point_skin[i], &seg_r)
+                // `owned_at(..).seg_r` with comparisons that do not branch
+                let (x, y, r) = (&old[i], &pts[i], (prox * step[i]).max(0.0));
+                let (mut ok, mut ins) = (true, true);
+                let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
+                for k in 0..3 {
+                    lo[k] = f64::INFINITY.min(x[k]).min(y[k]) - r;
+                    hi[k] = f64::NEG_INFINITY.max(x[k]).max(y[k]) + r;
+                    ok &= lo[k].is_finite() & hi[k].is_finite() & (lo[k] <= hi[k]);
+                    ins &= (sk.min[k] <= lo[k]) & (hi[k] <= sk.max[k]);
+                }
+                valid &= ok;
+                self.point_box[i] = Aabb { min: lo, max: hi };
+                ins
             } else {
                 let x = &old[i];
-                valid &= x.iter().all(|c| c.is_finite());
+                let (mut ok, mut ins) = (true, true);
+                for k in 0..3 {
+                    ok &= x[k].is_finite();
+                    ins &= (x[k] >= sk.min[k]) & (x[k] <= sk.max[k]);
+                }
+                valid &= ok;
                 self.point_box[i] = Aabb { min: *x, max: *x };
-                self.point_skin[i].contains_point(x)
+                ins
             };
             if !inside {
                 self.violated.push(i as u32);
@@ -746,41 +757,22 @@ impl IntersectionChecker {
         m
     }
 
-    /// The tree box of triangle `f` in the current check into `box_tree` (the point boxes are
-    /// finite in a check that gets this far).
-    #[inline]
-    fn face_box(&mut self, f: usize) {
-        self.box_stamp[f] = self.stamp;
-        let (t, pb) = (self.tris[f], &self.point_box);
-        self.box_tree[f] = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
-    }
-
     /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
-    /// `pairs`.
+    /// `pairs`. Every triangle's tree box is computed first, in one pass in internal order
+    /// (the point boxes are finite in a check that gets this far): the listed pairs reach
+    /// most triangles, several times each.
     #[inline(never)]
     fn collect_pairs(&mut self) {
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.box_stamp.iter_mut().for_each(|s| *s = u32::MAX);
-            self.stamp = 1;
+        let (tris, pb) = (&self.tris, &self.point_box);
+        for (b, t) in self.box_tree.iter_mut().zip(tris) {
+            *b = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
         }
+        let (bt, fm) = (&self.box_tree, &self.face_moves);
         self.pairs.clear();
-        for k in 0..self.skin_pairs.len() {
-            let (a, b) = self.skin_pairs[k];
+        self.pairs.extend(self.skin_pairs.iter().copied().filter(|&(a, b)| {
             let (a, b) = (a as usize, b as usize);
-            if !(self.face_moves[a] || self.face_moves[b]) {
-                continue;
-            }
-            if self.box_stamp[a] != self.stamp {
-                self.face_box(a);
-            }
-            if self.box_stamp[b] != self.stamp {
-                self.face_box(b);
-            }
-            if self.box_tree[a].overlaps(&self.box_tree[b]) {
-                self.pairs.push((a as u32, b as u32));
-            }
-        }
+            (fm[a] || fm[b]) && bt[a].overlaps(&bt[b])
+        }));
     }
 
     /// The exact tests of a check (fixed lists, the near masks, `pairs`) into `flag`.
