@@ -302,6 +302,9 @@ pub fn prism_certainly_stops_nothing(
     if !ok {
         return false;
     }
+    if prism_certainly_valid(bot, &d, qb, t.c2) {
+        return true;
+    }
     // validity: differences to top corner 0 (r3), 1 (r4), 2 (r5) of the prism's corners
     // 0..=2 (bottom) and the top corners before it
     let r3 = [neg(d[0]), sub(bot[1], a), sub(bot[2], a)];
@@ -351,6 +354,70 @@ pub fn prism_certainly_stops_nothing(
                 orient3d_filtered(&p[t[0]], &p[t[1]], &p[t[2]], &p[t[3]]) == Sign::Positive
             }
         })
+}
+
+/// Slack of [`prism_certainly_valid`] on its left-hand side, far above the relative rounding
+/// errors of its bounds (at most about 1e-6, see there).
+const VALID_CERT_SLACK: f64 = 1.0 - 1e-5;
+/// Relative padding of the squared lateral differences `|d_k − d_s|²` of
+/// [`prism_certainly_valid`] (covers the rounding of the difference's squared length and the
+/// split of the absolute error of the differences, see there).
+const VALID_CERT_DELTA_PAD: f64 = 1.0 + 1e-5;
+/// Absolute padding of the squared lateral differences of [`prism_certainly_valid`], relative
+/// to the squared lateral edges (covers the rounding of the lateral edges, about 1e-32 of them).
+const VALID_CERT_DELTA_ABS: f64 = 1e-24;
+
+/// A sufficient condition for the exact validity of the prism `[bot | bot + d]` (all twelve
+/// sub-tetrahedra of [`crate::quality::PRISM_SUBTETS`] positive), to be called only after
+/// [`rho_certainly_passes`]'s bounds passed for all three corners with the same `qb`, the bottom
+/// unit normal `nb` of [`tri_shape_normal`] and `c2 = quality_stop² + RHO_CERT_MARGIN`
+/// (`d[k]` the computed lateral edges `top[k] − bot[k]`). It costs two squared lengths per
+/// edge instead of twelve determinants.
+///
+/// With exact `D_k = t_k − b_k`, `N = (b_1 − b_0) × (b_2 − b_0)` and `N' ` the top face's cross
+/// product, the twelve sub-tetrahedra are (6·volume):
+///
+/// * three bottom ones `(b_0, b_1, b_2, t_k)`: `N·D_k`;
+/// * three top ones `(b_k, t_0, t_1, t_2)`: `N'·D_k`;
+/// * six with two bottom corners `b_s, b_j` and two top corners `t_s, t_k` (`{s, j, k} =
+///   {0, 1, 2}`): `N·D_s ± det(E_j, D_s, D_k − D_s)` with `E_j = b_j − b_s` (multi-affine
+///   in the corners; the first term is the value of a translation prism), so positive when
+///   `N·D_s > |E_j|·|D_s|·|D_k − D_s|` (Hadamard), which also gives the bottom ones.
+///
+/// The top ones: the certificate's `12·(d·n')² ≥ (t² + margin)·q(F)²·(Σl'²)²·|d|²` with
+/// `t² + margin ≥ 1e-9` and `q(F) ≥ CERT_MIN_SHAPE` gives `d·n' ≥ 9e-9·Σl'²·|d|`, while the
+/// rounding of `d·n'` (of the edges, the cross product and the dot product) is below
+/// `6u·Σl'²·|D|` (`u = 2^−53`): so `N'·D_k > 0`.
+///
+/// The others: the unit normal `nb` is within `1e-11` of `N/|N|` (the cross product's error is
+/// below `12.3u/q(F)` of `|N|`), so the certificate's `(d·nb)² ≥ c2·|d|²` gives
+/// `N·D_s ≥ κ·|N|·|D_s|` with `κ² ≥ c2·(1 − 1e-6)` (since `c2 ≥ 1e-9`). So every sub-tetrahedron
+/// is positive when `c2·(1 − 1e-6)·|N|² > |E_i|²·|D_k − D_s|²` for every bottom edge `i` and
+/// lateral difference on another edge `(s, k)`. This is tested on computed bounds:
+/// `|N|² = q(F)²·(Σl²)²/12` (relative error below 1e-11), the squared bottom edges (a few `u`),
+/// and `|D_k − D_s|² ≤ (1 + 1e-5)·|d_k − d_s|² + 1e-24·(|d_k|² + |d_s|²)` (the computed
+/// difference is within `u·(|D_k| + |D_s|)` of the exact one; `(a + b)² ≤ (1 + η)a² + (1 +
+/// 1/η)b²`), with [`VALID_CERT_SLACK`] on the left. Inside [`CERT_RANGE`] (checked for `Σl²`,
+/// the lateral edges are checked by the certificate) no product over- or underflows:
+/// `q(F) ≥ 1e-3` bounds the shortest bottom edge below by `2.9e-4` times the longest.
+#[inline(always)]
+fn prism_certainly_valid(bot: &[[f64; 3]; 3], d: &[[f64; 3]; 3], qb: f64, c2: f64) -> bool {
+    let (e01, e12, e20) = (sub(bot[1], bot[0]), sub(bot[2], bot[1]), sub(bot[0], bot[2]));
+    let (l01, l12, l20) = (dot(e01, e01), dot(e12, e12), dot(e20, e20));
+    let sb = l01 + l12 + l20;
+    if !in_cert_range(sb) {
+        return false;
+    }
+    let lhs = c2 * (qb * qb * (sb * sb) * (1.0 / 12.0)) * VALID_CERT_SLACK;
+    let l2 = [dot(d[0], d[0]), dot(d[1], d[1]), dot(d[2], d[2])];
+    let delta = |a: usize, b: usize| {
+        let x = sub(d[a], d[b]);
+        dot(x, x) * VALID_CERT_DELTA_PAD + VALID_CERT_DELTA_ABS * (l2[a] + l2[b])
+    };
+    let (d01, d12, d20) = (delta(1, 0), delta(2, 1), delta(0, 2));
+    // every bottom edge with the lateral differences of the two other edges
+    let rhs = (l01 * d12.max(d20)).max(l12 * d01.max(d20)).max(l20 * d01.max(d12));
+    rhs < lhs
 }
 
 #[cfg(test)]
@@ -485,6 +552,106 @@ mod tests {
         assert_eq!(e, Element::Tet([0, 1, 2, 12]));
         let e = element(element_kind([true, false, false]), [0, 1, 2], [10, 1, 2]).unwrap();
         assert_eq!(e, Element::Tet([1, 2, 0, 10]));
+    }
+
+    /// The cheap validity certificate of the one-pass prism test implies the exact validity, on
+    /// random prisms around its bound: the lateral edges tilted down to the certificate's
+    /// cosine, and lateral differences around the bound, often perpendicular to a bottom edge
+    /// and to the lateral edge (where the Hadamard bound is attained); and it certifies most
+    /// plain prisms (small steps, smooth directions).
+    #[test]
+    fn cheap_validity_certificate_implies_validity() {
+        use crate::quality::{prism_valid, PRISM_SUBTETS};
+        use strata_mesh::geom::{cross, normalize, scale};
+        let mut rnd = crate::test_rng::xorshift(0x7f4a_7c15_9e37_79b9);
+        let (mut certified, mut plain, mut plain_certified) = (0, 0, 0);
+        let mut worst = f64::INFINITY;
+        let mut near = 0;
+        for case in 0..120_000 {
+            let qs: f64 = [0.1, 0.5, 0.9, 0.0][case % 4];
+            let c2 = qs * qs + RHO_CERT_MARGIN;
+            let scale_k = [1.0, 1e-3, 1e4, 1e-20][(case / 4) % 4];
+            let mut bot = [[0.0; 3]; 3];
+            for p in bot.iter_mut() {
+                for c in p.iter_mut() {
+                    *c = rnd() - 0.5;
+                }
+            }
+            let (qb0, nb0) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            if qb0 < 0.05 {
+                continue;
+            }
+            let e = [sub(bot[1], bot[0]), sub(bot[2], bot[1]), sub(bot[0], bot[2])];
+            let lmax = e.iter().map(|v| dot(*v, *v)).fold(0.0, f64::max).sqrt();
+            let area2 = dot(cross(e[0], e[1]), cross(e[0], e[1])).sqrt();
+            let h = [0.05, 0.3, 1.0][(case / 16) % 3] * lmax;
+            let is_plain = case % 5 == 0;
+            // the common lateral direction: tilted to a cosine just above sqrt(c2), or steep
+            let w = normalize(e[(case / 3) % 3]).unwrap();
+            let cos = if is_plain { 1.0 - 0.02 * rnd() } else { c2.sqrt() * (1.0 + 0.05 * rnd()) };
+            let dir = normalize([0, 1, 2].map(|j| cos * nb0[j] + (1.0 - cos * cos).sqrt() * w[j])).unwrap();
+            // the bound on the lateral differences: |Δ| < cos·|N| / |E| (roughly)
+            let bound = c2.sqrt() * area2 / lmax;
+            let mut deltas = [[0.0; 3]; 3];
+            for k in 0..3 {
+                let f = if is_plain { 0.02 * rnd() } else { 2.0 * rnd() };
+                let mut delta = [0, 1, 2].map(|_| rnd() - 0.5);
+                if case % 3 == 0 {
+                    // perpendicular to a bottom edge and to the lateral direction
+                    delta = cross(e[(k + case / 7) % 3], dir);
+                }
+                deltas[k] = scale(normalize(delta).unwrap_or([0.0; 3]), f * bound);
+            }
+            if !is_plain && case % 2 == 0 {
+                // scale the differences to put the bound within ±10 % of active
+                let l2 = e.map(|v| dot(v, v));
+                let dl = |a: usize, b: usize| dot(sub(deltas[a], deltas[b]), sub(deltas[a], deltas[b]));
+                let (d01, d12, d20) = (dl(1, 0), dl(2, 1), dl(0, 2));
+                let rhs = (l2[0] * d12.max(d20)).max(l2[1] * d01.max(d20)).max(l2[2] * d01.max(d12));
+                let lambda = ((0.9 + 0.2 * rnd()) * c2 * area2 * area2 / rhs).sqrt();
+                deltas = deltas.map(|v| scale(v, lambda));
+            }
+            let mut top = bot;
+            for k in 0..3 {
+                top[k] = [0, 1, 2].map(|j| bot[k][j] + h * dir[j] + deltas[k][j]);
+            }
+            let (bot, top) = (bot.map(|p| p.map(|c| c * scale_k)), top.map(|p| p.map(|c| c * scale_k)));
+            let (qb, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            let d = [sub(top[0], bot[0]), sub(top[1], bot[1]), sub(top[2], bot[2])];
+            let prism = [bot[0], bot[1], bot[2], top[0], top[1], top[2]];
+            let rho = rho_certainly_passes(&bot, &top, [true; 3], qb, nb, qs);
+            plain += (is_plain && rho) as usize;
+            let cert = rho && prism_certainly_valid(&bot, &d, qb, c2);
+            if cert {
+                assert!(prism_valid(&prism), "case {case}: {bot:?} {top:?}");
+                certified += 1;
+                plain_certified += is_plain as usize;
+                // the smallest sub-tetrahedron relative to a translation prism's, and how close
+                // the certificate's bound is to active (its two sides without the paddings)
+                let vol = |t: &[usize; 4]| {
+                    let (a, b, c, x) = (prism[t[0]], prism[t[1]], prism[t[2]], prism[t[3]]);
+                    dot(cross(sub(b, a), sub(c, a)), sub(x, a))
+                };
+                let n = cross(sub(bot[1], bot[0]), sub(bot[2], bot[0]));
+                let ref_vol = (0..3).map(|k| dot(n, d[k])).fold(f64::INFINITY, f64::min);
+                let min_vol = PRISM_SUBTETS.iter().map(vol).fold(f64::INFINITY, f64::min);
+                worst = worst.min(min_vol / ref_vol);
+                let lhs_rhs = {
+                    let l2 = [sub(bot[1], bot[0]), sub(bot[2], bot[1]), sub(bot[0], bot[2])].map(|v| dot(v, v));
+                    let sb = l2[0] + l2[1] + l2[2];
+                    let dl = |a: usize, b: usize| dot(sub(d[a], d[b]), sub(d[a], d[b]));
+                    let (d01, d12, d20) = (dl(1, 0), dl(2, 1), dl(0, 2));
+                    let rhs = (l2[0] * d12.max(d20)).max(l2[1] * d01.max(d20)).max(l2[2] * d01.max(d12));
+                    rhs / (c2 * qb * qb * sb * sb / 12.0)
+                };
+                near += (lhs_rhs > 0.9) as usize;
+            }
+        }
+        // many certified prisms with the certificate's bound within 10 % of active, and some
+        // whose smallest sub-tetrahedron is well below a translation prism's
+        assert!(certified > 10_000 && near > 1_000 && worst < 0.5, "{certified} {near} {worst}");
+        // of the plain prisms the ρ certificate passes, the validity certificate passes nearly all
+        assert!(plain > 5_000 && plain_certified * 100 > plain * 99, "{plain_certified} of {plain}");
     }
 
     /// The one-pass prism test is the certificate and the exact validity test, on random
