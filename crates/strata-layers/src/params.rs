@@ -94,6 +94,12 @@ pub struct LayerTuning {
     /// of that phase is divided by it (the Jacobi fixed point does not depend on the step).
     /// 1 runs them with the global relaxation; values below 1 (or NaN) count as 1.
     pub near_concave_smoothing_step: f64,
+    /// Step of the direction smoothing's global iterations (its first 10) relative to
+    /// `direction_smoothing_weight`, capped at relaxation 1; their count is divided by it
+    /// (rounded): with ω 0.5, 1.6 runs 6 iterations of relaxation 0.8 in place of 10 of 0.5,
+    /// the same low-pass filter within about 1 % per mode (`smooth.rs`).
+    /// 1 (the default) runs the plain iterations; values below 1 (or NaN) count as 1.
+    pub global_smoothing_step: f64,
 }
 
 impl Default for LayerTuning {
@@ -117,6 +123,7 @@ impl Default for LayerTuning {
             gap_min_factor: 0.0,
             max_rebuild_passes: 64,
             near_concave_smoothing_step: 2.0,
+            global_smoothing_step: 1.0,
         }
     }
 }

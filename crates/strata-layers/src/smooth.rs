@@ -9,7 +9,8 @@
 //! previous one.
 //! After the first [`GLOBAL_ITERS`] iterations only the nodes near strongly concave ones go
 //! on, with a larger relaxation and proportionally fewer iterations
-//! ([`LayerTuning::near_concave_smoothing_step`]).
+//! ([`LayerTuning::near_concave_smoothing_step`]); the global iterations may likewise take a
+//! larger step and fewer iterations ([`LayerTuning::global_smoothing_step`], off by default).
 //! Stopped nodes neither move nor contribute. The weights are computed once per layer, so an
 //! iteration costs one weighted sum and one visibility test per node.
 
@@ -361,8 +362,14 @@ pub fn smooth_directions_prepared(
     // the angle) with f2²·SMOOTH_TOL.
     let f2 = if t.near_concave_smoothing_step > 1.0 { (t.near_concave_smoothing_step * w).min(1.0) / w } else { 1.0 };
     let f2 = f2.max(1.0);
+    // The global iterations likewise with the step f1 (relaxation f1·ω ≤ 1) and about 1/f1 as
+    // many of them (rounded; see `LayerTuning::global_smoothing_step`).
+    let f1 = if t.global_smoothing_step > 1.0 { (t.global_smoothing_step * w).min(1.0) / w } else { 1.0 };
+    let f1 = f1.max(1.0);
+    let plain_global = iters.min(GLOBAL_ITERS);
+    let g_iters = if f1 > 1.0 { (plain_global as f64 / f1).round().max(1.0) as u32 } else { plain_global };
     let iters =
-        if iters > GLOBAL_ITERS { GLOBAL_ITERS + ((iters - GLOBAL_ITERS) as f64 / f2).ceil() as u32 } else { iters };
+        if iters > GLOBAL_ITERS { g_iters + ((iters - GLOBAL_ITERS) as f64 / f2).ceil() as u32 } else { g_iters };
     // local slices: the marks and lists are written through them without reloading the
     // vectors' pointers after every byte store
     let smoothable = &mut smoothable[..];
@@ -376,9 +383,11 @@ pub fn smooth_directions_prepared(
         stamp[c as usize] = cur;
     }
     for it in 0..iters {
-        let long = it >= GLOBAL_ITERS && f2 > 1.0;
-        let tol = if long { SMOOTH_TOL * f2 * f2 } else { SMOOTH_TOL };
-        if it == GLOBAL_ITERS {
+        // the step factor of this iteration, and whether it is a long one
+        let f = if it < g_iters { f1 } else { f2 };
+        let long = f > 1.0;
+        let tol = SMOOTH_TOL * f * f;
+        if it == g_iters {
             // Later iterations only near strongly concave nodes (the others keep their
             // direction and count as unchanged).
             for (s, &c) in smoothable.iter_mut().zip(near_concave.iter()) {
@@ -395,7 +404,7 @@ pub fn smooth_directions_prepared(
         // when dense, by marks of the changed nodes' closed neighbourhoods and a scan of the
         // marks; when sparse, from those neighbourhoods, sorted.
         work.clear();
-        let scan_len = if it < GLOBAL_ITERS { nn } else { cands.len() };
+        let scan_len = if it < g_iters { nn } else { cands.len() };
         // at most 1 + degree marks per changed node; about 8 on a triangulated surface
         let marks = changed_list.len().saturating_mul(8);
         if changed_list.len().saturating_mul(2) > scan_len {
@@ -404,7 +413,7 @@ pub fn smooth_directions_prepared(
                 st[c] == cur
                     || nbr_data[nbr_off[c] as usize..nbr_off[c + 1] as usize].iter().any(|j| st[j.idx()] == cur)
             };
-            if it < GLOBAL_ITERS {
+            if it < g_iters {
                 for (i, &s) in smoothable.iter().enumerate() {
                     if s && hit(i) {
                         work.push(i as u32);
@@ -422,7 +431,7 @@ pub fn smooth_directions_prepared(
             for &c in changed_list.iter() {
                 mark_closed(c as usize, nbr_off, nbr_data, smoothable, in_work);
             }
-            if it < GLOBAL_ITERS {
+            if it < g_iters {
                 for (i, m) in in_work.iter_mut().enumerate() {
                     if *m {
                         *m = false;
@@ -467,14 +476,14 @@ pub fn smooth_directions_prepared(
                 // one chunk anyway: the same values without the parallel plumbing
                 res.clear();
                 if long {
-                    res.extend(work.iter().map(|&i| rows.update_long(i as usize, dirs, f2)));
+                    res.extend(work.iter().map(|&i| rows.update_long(i as usize, dirs, f)));
                 } else {
                     res.extend(work.iter().map(|&i| rows.update(i as usize, dirs)));
                 }
             } else if long {
                 work.par_iter()
                     .with_min_len(min_chunk)
-                    .map(|&i| rows.update_long(i as usize, dirs, f2))
+                    .map(|&i| rows.update_long(i as usize, dirs, f))
                     .collect_into_vec(res);
             } else {
                 work.par_iter().with_min_len(min_chunk).map(|&i| rows.update(i as usize, dirs)).collect_into_vec(res);
@@ -608,7 +617,46 @@ mod tests {
         );
     }
 
-    /// A step of 1 (or below, or NaN) is the plain iteration: the same bits.
+    /// The global iterations with the step 1.6 (6 iterations of relaxation 0.8) end close to
+    /// where the 10 plain ones (relaxation 0.5) do, on a front with concave and convex edges
+    /// and corners where those move the directions by far more than the two differ, alone and
+    /// followed by the near-concave phase; neither breaks visibility nor the tilt cap.
+    #[test]
+    fn global_step_reaches_the_plain_global_iterations_result() {
+        let base = LayerTuning::default();
+        let (front0, geo, md) = concave_edge_front(16, &base);
+        for iters in [GLOBAL_ITERS, base.direction_smoothing_iters] {
+            let mut results = Vec::new();
+            for step in [1.0, 1.6] {
+                let t = LayerTuning { global_smoothing_step: step, direction_smoothing_iters: iters, ..base.clone() };
+                let mut front = front0.clone();
+                smooth_directions_prepared(&mut front, &geo, &t, &mut SmoothScratch::default(), &md);
+                let sin_margin = t.visibility_margin_deg.to_radians().sin();
+                let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
+                for i in 0..front.num_nodes() {
+                    let m = min_dot(front.node_dir[i], &normals(&front, &geo, i));
+                    assert!(m >= sin_margin.max(sin_cap.min(md[i])) - 1e-12, "step {step} node {i}: {m}");
+                    assert!((dot(front.node_dir[i], front.node_dir[i]) - 1.0).abs() < 1e-12);
+                }
+                results.push(front.node_dir);
+            }
+            let (mut diff, mut moved, mut mean) = (0.0f64, 0.0f64, 0.0);
+            for i in 0..front0.num_nodes() {
+                let d = angle_deg(results[0][i], results[1][i]);
+                diff = diff.max(d);
+                mean += d / front0.num_nodes() as f64;
+                moved = moved.max(angle_deg(results[0][i], front0.node_dir[i]));
+            }
+            assert!(moved > 10.0, "the plain iterations move little: {moved}°");
+            assert!(
+                diff < 0.1 * moved && mean < 0.2,
+                "{iters} iterations: step 1.6 ends {diff}° (mean {mean}°) from the plain one; that moves {moved}°"
+            );
+        }
+    }
+
+    /// A step of 1 (or below, or NaN), near-concave or global, is the plain iteration: the same
+    /// bits.
     #[test]
     fn unit_near_concave_step_is_the_plain_iteration() {
         let base = LayerTuning { near_concave_smoothing_step: 1.0, ..LayerTuning::default() };
@@ -616,10 +664,14 @@ mod tests {
         let mut want = front0.clone();
         smooth_directions_prepared(&mut want, &geo, &base, &mut SmoothScratch::default(), &md);
         for step in [0.5, f64::NAN] {
-            let t = LayerTuning { near_concave_smoothing_step: step, ..base.clone() };
-            let mut front = front0.clone();
-            smooth_directions_prepared(&mut front, &geo, &t, &mut SmoothScratch::default(), &md);
-            assert_eq!(front.node_dir, want.node_dir);
+            for t in [
+                LayerTuning { near_concave_smoothing_step: step, ..base.clone() },
+                LayerTuning { global_smoothing_step: step, ..base.clone() },
+            ] {
+                let mut front = front0.clone();
+                smooth_directions_prepared(&mut front, &geo, &t, &mut SmoothScratch::default(), &md);
+                assert_eq!(front.node_dir, want.node_dir);
+            }
         }
         assert_ne!(want.node_dir, front0.node_dir);
     }
