@@ -574,6 +574,34 @@ mod tests {
         dot(a, b).clamp(-1.0, 1.0).acos().to_degrees()
     }
 
+    /// Smooths a copy of `front0` with `t` and checks that every direction is a unit vector,
+    /// visible with the margin and within the tilt cap (or its initial tilt).
+    fn smoothed_checked(front0: &Front, geo: &FrontGeometry, t: &LayerTuning, md: &[f64]) -> Vec<[f64; 3]> {
+        let mut front = front0.clone();
+        smooth_directions_prepared(&mut front, geo, t, &mut SmoothScratch::default(), md);
+        let sin_margin = t.visibility_margin_deg.to_radians().sin();
+        let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
+        for i in 0..front.num_nodes() {
+            let m = min_dot(front.node_dir[i], &normals(&front, geo, i));
+            assert!(m >= sin_margin.max(sin_cap.min(md[i])) - 1e-12, "node {i}: {m}");
+            assert!((dot(front.node_dir[i], front.node_dir[i]) - 1.0).abs() < 1e-12);
+        }
+        front.node_dir
+    }
+
+    /// The largest and the mean angle (degrees) between two direction fields, and the largest
+    /// angle between the first and `reference`.
+    fn field_angles(a: &[[f64; 3]], b: &[[f64; 3]], reference: &[[f64; 3]]) -> (f64, f64, f64) {
+        let (mut max, mut mean, mut moved) = (0.0f64, 0.0, 0.0f64);
+        for i in 0..a.len() {
+            let d = angle_deg(a[i], b[i]);
+            max = max.max(d);
+            mean += d / a.len() as f64;
+            moved = moved.max(angle_deg(a[i], reference[i]));
+        }
+        (max, mean, moved)
+    }
+
     /// The near-concave phase with the doubled step and half the iterations ends close to
     /// where the global step's full count of iterations does, on a concave edge where both
     /// move the directions by far more than they differ; and neither breaks visibility nor
@@ -584,32 +612,13 @@ mod tests {
         assert_eq!(base.near_concave_smoothing_step, 2.0);
         let (front0, geo, md) = concave_edge_front(16, &base);
         assert!((0..front0.num_nodes()).any(|i| geo.phi_min[i] < STRONG_CONCAVE_DEG));
-        let mut results = Vec::new();
-        for step in [1.0, 2.0] {
-            let t = LayerTuning { near_concave_smoothing_step: step, ..base.clone() };
-            let mut front = front0.clone();
-            smooth_directions_prepared(&mut front, &geo, &t, &mut SmoothScratch::default(), &md);
-            // visibility with the margin, and the tilt cap (or the initial tilt)
-            let sin_margin = t.visibility_margin_deg.to_radians().sin();
-            let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
-            for i in 0..front.num_nodes() {
-                let m = min_dot(front.node_dir[i], &normals(&front, &geo, i));
-                assert!(m >= sin_margin.max(sin_cap.min(md[i])) - 1e-12, "step {step} node {i}: {m}");
-                assert!((dot(front.node_dir[i], front.node_dir[i]) - 1.0).abs() < 1e-12);
-            }
-            results.push(front.node_dir);
-        }
+        let results = [1.0, 2.0].map(|step| {
+            smoothed_checked(&front0, &geo, &LayerTuning { near_concave_smoothing_step: step, ..base.clone() }, &md)
+        });
         // without the near-concave phase: what it adds
         let t10 = LayerTuning { direction_smoothing_iters: GLOBAL_ITERS, ..base.clone() };
-        let mut front10 = front0.clone();
-        smooth_directions_prepared(&mut front10, &geo, &t10, &mut SmoothScratch::default(), &md);
-        let (mut diff, mut phase, mut mean) = (0.0f64, 0.0f64, 0.0);
-        for i in 0..front0.num_nodes() {
-            let d = angle_deg(results[0][i], results[1][i]);
-            diff = diff.max(d);
-            mean += d / front0.num_nodes() as f64;
-            phase = phase.max(angle_deg(results[0][i], front10.node_dir[i]));
-        }
+        let front10 = smoothed_checked(&front0, &geo, &t10, &md);
+        let (diff, mean, phase) = field_angles(&results[0], &results[1], &front10);
         assert!(phase > 10.0, "the near-concave phase moves little: {phase}°");
         assert!(
             diff < 0.1 * phase && mean < 0.1,
@@ -626,27 +635,11 @@ mod tests {
         let base = LayerTuning::default();
         let (front0, geo, md) = concave_edge_front(16, &base);
         for iters in [GLOBAL_ITERS, base.direction_smoothing_iters] {
-            let mut results = Vec::new();
-            for step in [1.0, 1.6] {
+            let results = [1.0, 1.6].map(|step| {
                 let t = LayerTuning { global_smoothing_step: step, direction_smoothing_iters: iters, ..base.clone() };
-                let mut front = front0.clone();
-                smooth_directions_prepared(&mut front, &geo, &t, &mut SmoothScratch::default(), &md);
-                let sin_margin = t.visibility_margin_deg.to_radians().sin();
-                let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
-                for i in 0..front.num_nodes() {
-                    let m = min_dot(front.node_dir[i], &normals(&front, &geo, i));
-                    assert!(m >= sin_margin.max(sin_cap.min(md[i])) - 1e-12, "step {step} node {i}: {m}");
-                    assert!((dot(front.node_dir[i], front.node_dir[i]) - 1.0).abs() < 1e-12);
-                }
-                results.push(front.node_dir);
-            }
-            let (mut diff, mut moved, mut mean) = (0.0f64, 0.0f64, 0.0);
-            for i in 0..front0.num_nodes() {
-                let d = angle_deg(results[0][i], results[1][i]);
-                diff = diff.max(d);
-                mean += d / front0.num_nodes() as f64;
-                moved = moved.max(angle_deg(results[0][i], front0.node_dir[i]));
-            }
+                smoothed_checked(&front0, &geo, &t, &md)
+            });
+            let (diff, mean, moved) = field_angles(&results[0], &results[1], &front0.node_dir);
             assert!(moved > 10.0, "the plain iterations move little: {moved}°");
             assert!(
                 diff < 0.1 * moved && mean < 0.2,
