@@ -299,8 +299,9 @@ const FLAT_HALF_SHRINK: f64 = 1e-3;
 
 /// Cosine of a bit less than half the flat angle: normals all closer than that to one unit
 /// vector (one of them, or their normalised mean) are pairwise closer than
-/// `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds, the margin (`sin(flat)·flat·1e-3` on the cosine, 7.6e-6 at 5°) far above the rounding of
-/// the dot products. `2.0` (never passes) for a flat angle below 0.1° or above 90°.
+/// `(1 − FLAT_HALF_SHRINK) · flat_deg`, so [`is_flat`] holds, the margin
+/// (`sin(flat)·flat·1e-3` on the cosine, 7.6e-6 at 5°) far above the rounding of the dot
+/// products. `2.0` (never passes) for a flat angle below 0.1° or above 90°.
 #[inline]
 pub(crate) fn flat_half_cos(flat_deg: f64) -> f64 {
     if (0.1..=90.0).contains(&flat_deg) {

@@ -360,12 +360,10 @@ pub fn smooth_directions_prepared(
     // neighbours' weighted mean) are those of any step. A node's change per iteration is then
     // about f2 times the global one: the convergence test compares `1 − cos` (quadratic in
     // the angle) with f2²·SMOOTH_TOL.
-    let f2 = if t.near_concave_smoothing_step > 1.0 { (t.near_concave_smoothing_step * w).min(1.0) / w } else { 1.0 };
-    let f2 = f2.max(1.0);
+    let f2 = step_factor(t.near_concave_smoothing_step, w);
     // The global iterations likewise with the step f1 (relaxation f1·ω ≤ 1) and about 1/f1 as
     // many of them (rounded; see `LayerTuning::global_smoothing_step`).
-    let f1 = if t.global_smoothing_step > 1.0 { (t.global_smoothing_step * w).min(1.0) / w } else { 1.0 };
-    let f1 = f1.max(1.0);
+    let f1 = step_factor(t.global_smoothing_step, w);
     let plain_global = iters.min(GLOBAL_ITERS);
     let g_iters = if f1 > 1.0 { (plain_global as f64 / f1).round().max(1.0) as u32 } else { plain_global };
     let iters =
@@ -510,6 +508,14 @@ pub fn smooth_directions_prepared(
             break;
         }
     }
+}
+
+/// The factor of a smoothing step `step` times the relaxation `w`, capped at relaxation 1: at
+/// least 1, and 1 for a step at most 1 or NaN.
+#[inline]
+fn step_factor(step: f64, w: f64) -> f64 {
+    let f = if step > 1.0 { (step * w).min(1.0) / w } else { 1.0 };
+    f.max(1.0)
 }
 
 /// Marks the smoothable nodes of node c's closed neighbourhood.
