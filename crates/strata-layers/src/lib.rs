@@ -60,6 +60,9 @@
 //!   triangle, so poor input triangles do not stop their columns by themselves.
 //! * Direction smoothing may tilt a direction at most 50° from a manifold normal (or keep its
 //!   initial tilt when larger); unbounded Laplacian smoothing drifts to the visibility limit.
+//! * The full direction smoothing runs every third layer (layers 1, 4, 7, ...); the layers
+//!   between carry its change over to their fresh directions and repair it with two global
+//!   iterations ([`smooth::reuse_smoothing`], `LayerTuning::direction_smoothing_period`).
 //! * The gap rule only acts on an actual ray hit on a face that faces the ray.
 //!
 //! # Not yet

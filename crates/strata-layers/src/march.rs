@@ -27,7 +27,7 @@ use crate::front::{Front, NodeClass, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
-use crate::smooth::{smooth_directions_prepared, SmoothScratch};
+use crate::smooth::{reuse_smoothing, smooth_directions_prepared, SmoothScratch};
 use crate::transition::{check_face_for_stop, element, element_kind, Element};
 
 /// A growing node with at most this many growing neighbours is a tower and stops.
@@ -233,7 +233,11 @@ pub(crate) fn march(
                 }
             }
         }
-        smooth_directions_prepared(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
+        if (m - 1) % t.direction_smoothing_period.max(1) == 0 {
+            smooth_directions_prepared(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
+        } else {
+            reuse_smoothing(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
+        }
         let mut t1 = Instant::now();
         timings.directions += (t1 - t0).as_secs_f64();
         if m == 1 && p.gap_fraction > 0.0 {

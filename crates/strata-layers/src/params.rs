@@ -100,6 +100,14 @@ pub struct LayerTuning {
     /// the same low-pass filter within about 1 % per mode (`smooth.rs`).
     /// 1 (the default) runs the plain iterations; values below 1 (or NaN) count as 1.
     pub global_smoothing_step: f64,
+    /// Full direction smoothing every this many layers (layers 1, 1 + P, 1 + 2P, ...; 1
+    /// smooths every layer). In the layers between, each node's fresh direction takes the
+    /// change the last full smoothing made to its direction, when that stays visible with the
+    /// smoothing's floor, and then `direction_smoothing_repair_iters` global iterations run
+    /// from there ([`crate::smooth::reuse_smoothing`]). 0 counts as 1.
+    pub direction_smoothing_period: u32,
+    /// Global smoothing iterations of the layers between two full smoothings (at most 10).
+    pub direction_smoothing_repair_iters: u32,
 }
 
 impl Default for LayerTuning {
@@ -124,6 +132,8 @@ impl Default for LayerTuning {
             max_rebuild_passes: 64,
             near_concave_smoothing_step: 2.0,
             global_smoothing_step: 1.0,
+            direction_smoothing_period: 3,
+            direction_smoothing_repair_iters: 2,
         }
     }
 }

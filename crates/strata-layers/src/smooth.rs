@@ -13,9 +13,12 @@
 //! larger step and fewer iterations ([`LayerTuning::global_smoothing_step`], off by default).
 //! Stopped nodes neither move nor contribute. The weights are computed once per layer, so an
 //! iteration costs one weighted sum and one visibility test per node.
+//! The full smoothing runs every [`LayerTuning::direction_smoothing_period`] layers; the
+//! layers between carry its change over and repair it with a few global iterations
+//! ([`reuse_smoothing`]).
 
 use rayon::prelude::*;
-use strata_mesh::geom::{add, dist, dot, normalize, scale};
+use strata_mesh::geom::{add, dist, dot, normalize, scale, sub};
 use strata_mesh::NodeId;
 
 use crate::classify::FrontGeometry;
@@ -60,6 +63,9 @@ pub struct SmoothScratch {
     /// The smoothable nodes after [`GLOBAL_ITERS`], in node order.
     cands: Vec<u32>,
     res: Vec<([f64; 3], f64)>,
+    /// Per node, what the last full smoothing changed: its smoothed minus its initial
+    /// direction (zero where it kept the initial one); see [`reuse_smoothing`].
+    corr: Vec<[f64; 3]>,
 }
 
 /// Per node, packed for the update: the initial direction, the cosine of its slack, and its
@@ -92,12 +98,7 @@ impl Rows<'_> {
     /// Whether node i may take the direction `cand` (unit): visible with the floor.
     #[inline(always)]
     fn accepts(&self, i: usize, r: &NodeRow, cand: [f64; 3]) -> bool {
-        dot(cand, r.init) >= r.cos_slack || {
-            let fl = self.floor[i];
-            self.faces[self.face_off[i] as usize..self.face_off[i + 1] as usize]
-                .iter()
-                .all(|&f| dot(cand, self.face_normal[f as usize]) >= fl)
-        }
+        accepts_with(r, self.floor[i], self.face_off, self.faces, self.face_normal, i, cand)
     }
 
     /// `acc` plus node i's row applied to the iterate (its neighbours' directions times their
@@ -185,9 +186,24 @@ pub fn smooth_directions_prepared(
     scratch: &mut SmoothScratch,
     min_dot: &[f64],
 ) {
+    smooth_impl(front, geo, t, scratch, min_dot, None);
+}
+
+/// The smoothing, or with `repair = Some(k)` the layers between two full smoothings: the
+/// rows as for a full one, the last full smoothing's change carried over to each node
+/// (see [`reuse_smoothing`]), then `k` global iterations from there.
+fn smooth_impl(
+    front: &mut Front,
+    geo: &FrontGeometry,
+    t: &LayerTuning,
+    scratch: &mut SmoothScratch,
+    min_dot: &[f64],
+    repair: Option<u32>,
+) {
     let nn = front.num_nodes();
     let w = t.direction_smoothing_weight;
     if t.direction_smoothing_iters == 0 || w == 0.0 {
+        scratch.corr.clear();
         return;
     }
     let SmoothScratch {
@@ -206,12 +222,9 @@ pub fn smooth_directions_prepared(
         work,
         cands,
         res,
+        corr,
     } = scratch;
-    let sin_margin = t.visibility_margin_deg.to_radians().sin();
-    // Smoothing may tilt a direction up to `smoothing_max_angle_deg` from its manifold normals
-    // (or keep the initial tilt when that is larger): pure Laplacian smoothing has no anchor
-    // and would otherwise drift directions to the edge of visibility where few anchors exist.
-    let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
+    let (sin_margin, sin_cap) = sin_margin_and_cap(t);
     floor.clear();
     floor.resize(nn, sin_margin);
     node.clear();
@@ -227,7 +240,7 @@ pub fn smooth_directions_prepared(
     ring.extend((0..nn).filter(|&i| near_concave[i]));
     next_ring.clear();
     for _ in 0..CONCAVE_RINGS {
-        if ring.is_empty() {
+        if ring.is_empty() || repair.is_some() {
             break;
         }
         next_ring.clear();
@@ -255,17 +268,7 @@ pub fn smooth_directions_prepared(
         let r = &mut node[i];
         r.init = front.node_dir[i];
         r.cos_slack = 2.0;
-        let m0 = min_dot[i];
-        let fl = sin_margin.max(sin_cap.min(m0));
-        floor[i] = fl;
-        // cos of the angular slack of the initial direction: any direction that close to it
-        // is visible with the floor, which spares the per-face test in most updates. The slack
-        // is asin(m0) − asin(floor), positive only when m0 > floor; its cosine by
-        // cos(a − b) = cos a cos b + sin a sin b, with cos = √(1 − sin²) on [−90°, 90°]
-        if m0 > fl {
-            let (sa, sb) = (m0.clamp(-1.0, 1.0), fl.clamp(-1.0, 1.0));
-            r.cos_slack = ((1.0 - sa * sa).max(0.0).sqrt() * (1.0 - sb * sb).max(0.0).sqrt() + sa * sb).min(1.0);
-        }
+        (floor[i], r.cos_slack) = floor_and_slack(min_dot[i], sin_margin, sin_cap);
         let nbrs = front.node_nbrs.row(i);
         let pi = front.node_pos[i];
         let e = match front.node_class[i] {
@@ -334,8 +337,42 @@ pub fn smooth_directions_prepared(
     // cost follows the part of the front still moving, not the whole front.
     // The sweep starts at the non-flat nodes; flat ones join when a neighbour changes.
     changed_list.clear();
-    changed_list
-        .extend((0..nn as u32).filter(|&i| smoothable[i as usize] && front.node_class[i as usize] != NodeClass::Flat));
+    if repair.is_some() {
+        // carry the last full smoothing's change over (halved, then quartered, when not
+        // accepted)
+        for i in 0..nn.min(corr.len()) {
+            let c = corr[i];
+            if !front.is_active(i) || c == [0.0; 3] {
+                continue;
+            }
+            let r0 = front.node_dir[i];
+            for g in [1.0, 0.5, 0.25] {
+                let Some(cand) = normalize(add(r0, scale(c, g))) else { break };
+                if accepts_with(
+                    &node[i],
+                    floor[i],
+                    &front.node_faces.offsets,
+                    &front.node_faces.data,
+                    &geo.face_normal,
+                    i,
+                    cand,
+                ) {
+                    front.node_dir[i] = cand;
+                    break;
+                }
+            }
+        }
+        // the sweep starts where the full one does (the non-flat nodes) and where the carried
+        // change moved a node (its neighbours join as in any iteration)
+        changed_list.extend((0..nn as u32).filter(|&i| {
+            let i = i as usize;
+            smoothable[i] && (front.node_class[i] != NodeClass::Flat || (i < corr.len() && corr[i] != [0.0; 3]))
+        }));
+    } else {
+        changed_list.extend(
+            (0..nn as u32).filter(|&i| smoothable[i as usize] && front.node_class[i as usize] != NodeClass::Flat),
+        );
+    }
     in_work.clear();
     in_work.resize(nn, false);
     work.clear();
@@ -351,7 +388,10 @@ pub fn smooth_directions_prepared(
         faces: &front.node_faces.data,
         face_normal: &geo.face_normal,
     };
-    let iters = t.direction_smoothing_iters;
+    let iters = match repair {
+        Some(k) => k.min(t.direction_smoothing_iters).min(GLOBAL_ITERS),
+        None => t.direction_smoothing_iters,
+    };
     // The near-concave iterations take a step f2 times the global one, relaxation f2·ω ≤ 1
     // (f2 ≥ 1), and 1/f2 as many of them: an iteration moves a node f2 times as far towards
     // its neighbours' mean, so f2 of the global steps take about one (for a slowly varying
@@ -508,6 +548,84 @@ pub fn smooth_directions_prepared(
             break;
         }
     }
+    if repair.is_some() {
+        return;
+    }
+    corr.clear();
+    corr.extend((0..nn).map(|i| if front.is_active(i) { sub(front.node_dir[i], node[i].init) } else { [0.0; 3] }));
+}
+
+/// Whether node i (its row `r`, its floor `fl`) may take the direction `cand` (unit): within
+/// the slack of its initial direction, or visible with the floor from each of its faces.
+#[inline(always)]
+fn accepts_with(
+    r: &NodeRow,
+    fl: f64,
+    face_off: &[u32],
+    faces: &[u32],
+    face_normal: &[[f64; 3]],
+    i: usize,
+    cand: [f64; 3],
+) -> bool {
+    dot(cand, r.init) >= r.cos_slack
+        || faces[face_off[i] as usize..face_off[i + 1] as usize]
+            .iter()
+            .all(|&f| dot(cand, face_normal[f as usize]) >= fl)
+}
+
+/// The sines of the smoothing's visibility margin and of its tilt cap: smoothing may tilt a
+/// direction up to `smoothing_max_angle_deg` from its manifold normals (or keep the initial
+/// tilt when that is larger): pure Laplacian smoothing has no anchor and would otherwise drift
+/// directions to the edge of visibility where few anchors exist.
+fn sin_margin_and_cap(t: &LayerTuning) -> (f64, f64) {
+    (t.visibility_margin_deg.to_radians().sin(), (90.0 - t.smoothing_max_angle_deg).to_radians().sin())
+}
+
+/// For a node whose initial direction has `min_dot` m0 with its face normals: the floor of
+/// its visibility, `max(sin margin, min(sin cap, m0))`, and the cosine of the slack of the
+/// initial direction (2 when there is none). Any direction that close to the initial one is
+/// visible with the floor, which spares the per-face test in most updates. The slack is
+/// asin(m0) − asin(floor), positive only when m0 > floor; its cosine by
+/// cos(a − b) = cos a cos b + sin a sin b, with cos = √(1 − sin²) on [−90°, 90°].
+#[inline]
+fn floor_and_slack(m0: f64, sin_margin: f64, sin_cap: f64) -> (f64, f64) {
+    let fl = sin_margin.max(sin_cap.min(m0));
+    let mut cos_slack = 2.0;
+    if m0 > fl {
+        let (sa, sb) = (m0.clamp(-1.0, 1.0), fl.clamp(-1.0, 1.0));
+        cos_slack = ((1.0 - sa * sa).max(0.0).sqrt() * (1.0 - sb * sb).max(0.0).sqrt() + sa * sb).min(1.0);
+    }
+    (fl, cos_slack)
+}
+
+/// The layers between two full smoothings ([`LayerTuning::direction_smoothing_period`]).
+/// Each active node's fresh direction `r` (from the direction pass, `min_dot[i]` as for
+/// [`smooth_directions_prepared`]) takes the change the last full smoothing made to that
+/// node, `normalize(r + c)` with `c = s_k − r_k`, when that direction passes the smoothing's
+/// own test (within the slack of `r`, or visible with the floor of `r`); else with `c/2`,
+/// then `c/4`; else it keeps `r`. A node the last full smoothing did not move, or one that
+/// was not active then, keeps `r`. Then `direction_smoothing_repair_iters` global Jacobi
+/// iterations run from there, with this layer's rows and tests, over the non-flat nodes,
+/// the moved ones and (as in any iteration) the neighbours of the changed ones.
+///
+/// Why: the front moves little from one layer to the next, and the smoothing's change
+/// `s − r` (the fan at concave and convex features, which the layers carry along) moves
+/// less still, so the carried direction is close to what a full smoothing of this layer
+/// would give (on A319 coarse, with period 3 and no repair: median 0.002–0.07°, 90th
+/// percentile 0.03–0.9°). Where it is not (a rejected carry, a neighbour stopped or changed
+/// class since), the repair iterations smooth it against its neighbours. No carried
+/// direction is less visible than a smoothed one may be, and the element and intersection
+/// checks of the layer run on it as on any other. The carried change never feeds the next
+/// one (each comes from the last full smoothing), so the smoothing does not accumulate over
+/// the layers. The quality study is in the stop 13 closing note.
+pub fn reuse_smoothing(
+    front: &mut Front,
+    geo: &FrontGeometry,
+    t: &LayerTuning,
+    scratch: &mut SmoothScratch,
+    min_dot: &[f64],
+) {
+    smooth_impl(front, geo, t, scratch, min_dot, Some(t.direction_smoothing_repair_iters));
 }
 
 /// The factor of a smoothing step `step` times the relaxation `w`, capped at relaxation 1: at
@@ -533,7 +651,6 @@ mod tests {
     use super::*;
     use crate::classify::classify_with_flat;
     use crate::directions::{marching_direction, min_dot};
-    use strata_mesh::geom::sub;
     use strata_mesh::shapes::voxel_surface;
 
     /// The normals of node `i`'s faces.
@@ -562,18 +679,25 @@ mod tests {
                 front.node_pos[i] = add(front.node_pos[i], p);
             }
         }
-        FrontGeometry::compute_for_layer(&front, &mut geo, t.flat_angle_deg);
+        let md = fresh_directions(&mut front, &mut geo, t);
+        (front, geo, md)
+    }
+
+    /// The layer loop's geometry, classes and unsmoothed directions of `front`'s nodes (all
+    /// active); returns the directions' `min_dot`.
+    fn fresh_directions(front: &mut Front, geo: &mut FrontGeometry, t: &LayerTuning) -> Vec<f64> {
+        FrontGeometry::compute_for_layer(front, geo, t.flat_angle_deg);
         let mut md = vec![0.0; front.num_nodes()];
         for i in 0..front.num_nodes() {
             assert!(front.is_active(i));
-            let ns = normals(&front, &geo, i);
+            let ns = normals(front, geo, i);
             let class = classify_with_flat(geo.flat[i], geo.beta[i], geo.phi_min[i], geo.phi_max[i], t);
             let (d, _) = marching_direction(&ns, class, geo.flat[i], t).unwrap();
             front.node_class[i] = class;
             front.node_dir[i] = d;
             md[i] = min_dot(d, &ns);
         }
-        (front, geo, md)
+        md
     }
 
     fn angle_deg(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -585,14 +709,20 @@ mod tests {
     fn smoothed_checked(front0: &Front, geo: &FrontGeometry, t: &LayerTuning, md: &[f64]) -> Vec<[f64; 3]> {
         let mut front = front0.clone();
         smooth_directions_prepared(&mut front, geo, t, &mut SmoothScratch::default(), md);
+        check_directions(&front, geo, t, md);
+        front.node_dir
+    }
+
+    /// Checks that every direction of `front` is a unit vector, visible with the margin and
+    /// within the tilt cap (or its initial tilt, `md`).
+    fn check_directions(front: &Front, geo: &FrontGeometry, t: &LayerTuning, md: &[f64]) {
         let sin_margin = t.visibility_margin_deg.to_radians().sin();
         let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
         for i in 0..front.num_nodes() {
-            let m = min_dot(front.node_dir[i], &normals(&front, geo, i));
+            let m = min_dot(front.node_dir[i], &normals(front, geo, i));
             assert!(m >= sin_margin.max(sin_cap.min(md[i])) - 1e-12, "node {i}: {m}");
             assert!((dot(front.node_dir[i], front.node_dir[i]) - 1.0).abs() < 1e-12);
         }
-        front.node_dir
     }
 
     /// The largest and the mean angle (degrees) between two direction fields, and the largest
@@ -673,5 +803,59 @@ mod tests {
             }
         }
         assert_ne!(want.node_dir, front0.node_dir);
+    }
+
+    /// On the front the full smoothing ran on (same fresh directions), the carried-over
+    /// change gives back the full smoothing's directions (to rounding: `acos` resolves about
+    /// 1e-6° near 1); the repair iterations then move them a little further (less than a
+    /// fifth of the smoothing's own mean change, a quarter of its largest), keeping
+    /// visibility and the tilt cap.
+    #[test]
+    fn reuse_on_the_same_front_gives_back_the_full_smoothing() {
+        let base = LayerTuning::default();
+        let (front0, geo, md) = concave_edge_front(16, &base);
+        let mut scratch = SmoothScratch::default();
+        let mut full = front0.clone();
+        smooth_directions_prepared(&mut full, &geo, &base, &mut scratch, &md);
+        let (moved, moved_mean, _) = field_angles(&full.node_dir, &front0.node_dir, &front0.node_dir);
+        assert!(moved > 10.0, "the smoothing moves little: {moved}°");
+        let repair = base.direction_smoothing_repair_iters;
+        for (k, max_deg, mean_deg) in [(0, 1e-5, 1e-6), (repair, 0.25 * moved, 0.2 * moved_mean)] {
+            let t = LayerTuning { direction_smoothing_repair_iters: k, ..base.clone() };
+            let mut front = front0.clone();
+            reuse_smoothing(&mut front, &geo, &t, &mut scratch, &md);
+            check_directions(&front, &geo, &t, &md);
+            let (diff, mean, _) = field_angles(&front.node_dir, &full.node_dir, &front0.node_dir);
+            assert!(diff < max_deg && mean < mean_deg, "repair {k}: {diff}° (mean {mean}°) from the full smoothing");
+        }
+    }
+
+    /// One layer later (every node moved along its smoothed direction by a third of the cell
+    /// size, the geometry, classes and fresh directions computed anew), the carried-over and
+    /// repaired directions are visible and within the tilt cap, and far closer to a full
+    /// smoothing of the new front than the fresh directions are (a fifth of their mean angle
+    /// to it, a quarter of their largest).
+    #[test]
+    fn reuse_one_layer_later_stays_close_to_a_full_smoothing() {
+        let t = LayerTuning::default();
+        let (mut front, mut geo, md) = concave_edge_front(16, &t);
+        let mut scratch = SmoothScratch::default();
+        smooth_directions_prepared(&mut front, &geo, &t, &mut scratch, &md);
+        let h = 0.02;
+        for i in 0..front.num_nodes() {
+            front.node_pos[i] = add(front.node_pos[i], scale(front.node_dir[i], h));
+        }
+        let md = fresh_directions(&mut front, &mut geo, &t);
+        let fresh = front.node_dir.clone();
+        let full = smoothed_checked(&front, &geo, &t, &md);
+        reuse_smoothing(&mut front, &geo, &t, &mut scratch, &md);
+        check_directions(&front, &geo, &t, &md);
+        let (diff, mean, _) = field_angles(&front.node_dir, &full, &fresh);
+        let (fresh_max, fresh_mean, _) = field_angles(&fresh, &full, &fresh);
+        assert!(fresh_max > 10.0, "the smoothing moves little: {fresh_max}°");
+        assert!(
+            diff < 0.25 * fresh_max && mean < 0.2 * fresh_mean,
+            "reused {diff}° (mean {mean}°) from a full smoothing; fresh {fresh_max}° (mean {fresh_mean}°)"
+        );
     }
 }
