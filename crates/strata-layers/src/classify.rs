@@ -19,6 +19,9 @@ pub struct FrontGeometry {
     pub face_normal: Vec<[f64; 3]>,
     /// Triangle shape `4√3·A/Σl²` of each front face.
     pub face_shape: Vec<f64>,
+    /// Squared edge lengths `[|b − a|², |c − b|², |a − c|²]` of each front face `(a, b, c)`, as
+    /// [`tri_shape_normal`] computes them for the shape (the element checks' bottom edges).
+    pub face_l2: Vec<[f64; 3]>,
     /// Mean fluid angle β per node (degrees).
     pub beta: Vec<f64>,
     /// Smallest incident fluid angle per node (degrees).
@@ -136,18 +139,20 @@ impl FrontGeometry {
         let pos = &front.node_pos;
         out.face_normal.resize(nf, [0.0; 3]);
         out.face_shape.resize(nf, 0.0);
+        out.face_l2.resize(nf, [0.0; 3]);
         out.spacing.clear();
         out.spacing.resize(nn, 0.0);
         count.clear();
         count.resize(nn, 0);
         let spacing = &mut out.spacing;
-        let rows =
-            front.faces.iter().zip(&front.face_adj).zip(out.face_normal.iter_mut().zip(out.face_shape.iter_mut()));
-        for (f, ((t, adj), (normal, shape))) in rows.enumerate() {
+        let outs = out.face_normal.iter_mut().zip(out.face_shape.iter_mut()).zip(out.face_l2.iter_mut());
+        let rows = front.faces.iter().zip(&front.face_adj).zip(outs);
+        for (f, ((t, adj), ((normal, shape), face_l2))) in rows.enumerate() {
             let v = [t[0].idx(), t[1].idx(), t[2].idx()];
             let (q, n, l2) = tri_shape_normal_lengths(pos[v[0]], pos[v[1]], pos[v[2]]);
             *shape = q;
             *normal = n;
+            *face_l2 = l2;
             // Edge `e` joins `v[e]` and `v[e + 1]`: its length is the root of `l2[e]` (the
             // same products as `|v[e] − v[e + 1]|`, the difference only negated). It is the
             // face's own when interior and the neighbour's index is higher (`adj / 3 > f`,
@@ -447,6 +452,12 @@ mod tests {
             FrontGeometry::compute_for_layer(&front, &mut layer, t.flat_angle_deg);
             assert_eq!(full.face_normal, layer.face_normal);
             assert_eq!(full.face_shape, layer.face_shape);
+            assert_eq!(full.face_l2, layer.face_l2);
+            for (f, t) in front.faces.iter().enumerate() {
+                let p = t.map(|v| front.node_pos[v.idx()]);
+                let want = [sub(p[1], p[0]), sub(p[2], p[1]), sub(p[0], p[2])].map(|e| dot(e, e));
+                assert_eq!(layer.face_l2[f].map(f64::to_bits), want.map(f64::to_bits), "face {f}");
+            }
             assert_eq!(full.spacing, layer.spacing);
             for i in 0..front.num_nodes() {
                 let normals: Vec<[f64; 3]> =

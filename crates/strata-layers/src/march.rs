@@ -28,7 +28,9 @@ use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
 use crate::smooth::{smooth_directions_prepared, SmoothScratch};
-use crate::transition::{check_face_for_stop, element, element_kind, Element};
+use crate::transition::{
+    check_face_for_stop, element, element_kind, lateral, prism_certified_from_laterals, Element, Lateral, NOT_MOVING,
+};
 
 /// A growing node with at most this many growing neighbours is a tower and stops.
 pub const TOWER_NEIGHBOURS: usize = 1;
@@ -105,6 +107,8 @@ pub(crate) fn march(
     let mut geo = FrontGeometry::default();
     let mut img = vec![[0.0; 3]; nn];
     let mut moving = vec![false; nn];
+    // per node: its lateral edge `img − pos` (`NOT_MOVING` where it does not move)
+    let mut lat: Vec<Lateral> = vec![NOT_MOVING; nn];
     let mut dirty_face = vec![false; nf];
     // work arrays kept across the layers
     let mut smooth_scratch = SmoothScratch::default();
@@ -253,6 +257,7 @@ pub(crate) fn march(
             } else {
                 front.node_pos[i]
             };
+            lat[i] = if moving[i] { lateral(front.node_pos[i], img[i]) } else { NOT_MOVING };
         }
         // Local fixed point: check elements, stop nodes, rebuild.
         for f in 0..nf {
@@ -262,7 +267,7 @@ pub(crate) fn march(
         loop {
             let te = Instant::now();
             stops.clear();
-            check_dirty_faces(front, &geo, &img, &moving, &mut dirty_face, t.quality_stop, &mut stops);
+            check_dirty_faces(front, &geo, &img, &lat, &moving, &mut dirty_face, t.quality_stop, &mut stops);
             if stops.is_empty() {
                 // Towers created by this layer's stops (a moving node whose moving neighbours
                 // all stopped in the rebuild passes) would leave a spike in the cap.
@@ -289,6 +294,7 @@ pub(crate) fn march(
                 if moving[i] {
                     moving[i] = false;
                     img[i] = front.node_pos[i];
+                    lat[i] = NOT_MOVING;
                     front.stop(i, r);
                     for &f in front.node_faces.row(i) {
                         dirty_face[f as usize] = true;
@@ -305,6 +311,7 @@ pub(crate) fn march(
                             if moving[i] {
                                 moving[i] = false;
                                 img[i] = front.node_pos[i];
+                                lat[i] = NOT_MOVING;
                                 front.stop(i, StopReason::Quality);
                             }
                         }
@@ -332,12 +339,16 @@ pub(crate) fn march(
 
 /// The element checks of one rebuild pass: every dirty face is checked (and cleaned); a face
 /// whose element would be inverted or below the quality threshold stops its worst node
-/// (pushed to `stops`).
+/// (pushed to `stops`). `lat[i]` is node `i`'s [`Lateral`] (`img[i] − pos`, or `NOT_MOVING`):
+/// a face whose prism [`prism_certified_from_laterals`] certifies stops nothing (what
+/// [`check_face_for_stop`] would say); every other face takes [`check_face_for_stop`].
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn check_dirty_faces(
     front: &Front,
     geo: &FrontGeometry,
     img: &[[f64; 3]],
+    lat: &[Lateral],
     moving: &[bool],
     dirty_face: &mut [bool],
     quality_stop: f64,
@@ -350,9 +361,21 @@ fn check_dirty_faces(
         }
         dirty_face[f] = false;
         let fc = front.faces[f];
+        let top = [img[fc[0].idx()], img[fc[1].idx()], img[fc[2].idx()]];
+        let lats = [lat[fc[0].idx()], lat[fc[1].idx()], lat[fc[2].idx()]];
+        // the usual case: a prism certified from the per-node lateral edges
+        if prism_certified_from_laterals(
+            &top,
+            &lats,
+            geo.face_l2[f],
+            geo.face_shape[f],
+            geo.face_normal[f],
+            quality_stop,
+        ) {
+            continue;
+        }
         let mv = [moving[fc[0].idx()], moving[fc[1].idx()], moving[fc[2].idx()]];
         let bot = [front.node_pos[fc[0].idx()], front.node_pos[fc[1].idx()], front.node_pos[fc[2].idx()]];
-        let top = [img[fc[0].idx()], img[fc[1].idx()], img[fc[2].idx()]];
         // the bottom face is the committed front: its shape and normal are the layer's
         // (`None` also for a face certified to stop nothing)
         let Some(c) = check_face_for_stop(bot, top, mv, geo.face_shape[f], geo.face_normal[f], quality_stop) else {

@@ -229,7 +229,12 @@ impl CertTop {
     /// The bounds for one moving corner with lateral edge `d` (bottom normal `nb`).
     #[inline(always)]
     fn lateral_passes(&self, d: [f64; 3], nb: [f64; 3]) -> bool {
-        let l2 = dot(d, d);
+        self.lateral_passes_l2(d, dot(d, d), nb)
+    }
+
+    /// [`CertTop::lateral_passes`] with `l2 = dot(d, d)` given.
+    #[inline(always)]
+    fn lateral_passes_l2(&self, d: [f64; 3], l2: f64, nb: [f64; 3]) -> bool {
         let (db, dt) = (dot(d, nb), dot(d, self.n));
         in_cert_range(l2) && db > 0.0 && dt > 0.0 && db * db >= self.c2 * l2 && 12.0 * (dt * dt) >= self.top_k * l2
     }
@@ -356,6 +361,51 @@ pub fn prism_certainly_stops_nothing(
         })
 }
 
+/// The lateral edge of a node for [`prism_certified_from_laterals`]: `[d_x, d_y, d_z, d·d]` with
+/// `d = top − bot` (computed as `sub(top, bot)`); [`NOT_MOVING`] for a node that does not move.
+pub type Lateral = [f64; 4];
+
+/// The [`Lateral`] of a node that does not move: its negative squared length fails the
+/// certificate's range test, so [`prism_certified_from_laterals`] certifies none of its faces.
+pub const NOT_MOVING: Lateral = [0.0, 0.0, 0.0, -1.0];
+
+/// The lateral edge `top − bot` of a moving node and its squared length, as [`Lateral`].
+#[inline]
+pub fn lateral(bot: [f64; 3], top: [f64; 3]) -> Lateral {
+    let d = sub(top, bot);
+    [d[0], d[1], d[2], dot(d, d)]
+}
+
+/// The fast path of the layer loop's element check, for a face whose three corners move: true
+/// only when [`prism_certainly_stops_nothing`] passes without the twelve determinants (its
+/// certificate and [`prism_certainly_valid`]), so then [`check_face_for_stop`] gives `None`.
+/// The lateral edges come per node (`lat[k] = lateral(bot[k], top[k])`, computed once per node
+/// instead of once per face and corner) and the squared bottom edges `bl2 = [|b_1 − b_0|²,
+/// |b_2 − b_1|², |b_0 − b_2|²]` from the layer's geometry pass
+/// ([`crate::classify::FrontGeometry::face_l2`], the same products as here): the same
+/// floating-point operations on the same values as [`prism_certainly_stops_nothing`], so the
+/// same answer where that one answers without the determinants. The bottom corners themselves
+/// are not needed. `false` (the caller runs [`check_face_for_stop`]) also when a corner does
+/// not move ([`NOT_MOVING`] fails the range test of the lateral bounds).
+#[inline]
+pub fn prism_certified_from_laterals(
+    top: &[[f64; 3]; 3],
+    lat: &[Lateral; 3],
+    bl2: [f64; 3],
+    qb: f64,
+    nb: [f64; 3],
+    quality_stop: f64,
+) -> bool {
+    let Some(t) = CertTop::new(top, qb, quality_stop) else { return false };
+    let d = lat.map(|l| [l[0], l[1], l[2]]);
+    let l2 = lat.map(|l| l[3]);
+    let mut ok = true;
+    for k in 0..3 {
+        ok &= t.lateral_passes_l2(d[k], l2[k], nb);
+    }
+    ok && prism_certainly_valid_lengths(bl2, &d, l2, qb, t.c2)
+}
+
 /// Slack of [`prism_certainly_valid`] on its left-hand side, far above the relative rounding
 /// errors of its bounds (at most about 1e-6, see there).
 const VALID_CERT_SLACK: f64 = 1.0 - 1e-5;
@@ -403,13 +453,22 @@ const VALID_CERT_DELTA_ABS: f64 = 1e-24;
 #[inline(always)]
 fn prism_certainly_valid(bot: &[[f64; 3]; 3], d: &[[f64; 3]; 3], qb: f64, c2: f64) -> bool {
     let (e01, e12, e20) = (sub(bot[1], bot[0]), sub(bot[2], bot[1]), sub(bot[0], bot[2]));
-    let (l01, l12, l20) = (dot(e01, e01), dot(e12, e12), dot(e20, e20));
+    let bl2 = [dot(e01, e01), dot(e12, e12), dot(e20, e20)];
+    let l2 = [dot(d[0], d[0]), dot(d[1], d[1]), dot(d[2], d[2])];
+    prism_certainly_valid_lengths(bl2, d, l2, qb, c2)
+}
+
+/// [`prism_certainly_valid`] with the squared bottom edges `bl2 = [|b_1 − b_0|², |b_2 − b_1|²,
+/// |b_0 − b_2|²]` and the squared lateral edges `l2[k] = d_k·d_k` given (the same products, so
+/// the same answer).
+#[inline(always)]
+fn prism_certainly_valid_lengths(bl2: [f64; 3], d: &[[f64; 3]; 3], l2: [f64; 3], qb: f64, c2: f64) -> bool {
+    let [l01, l12, l20] = bl2;
     let sb = l01 + l12 + l20;
     if !in_cert_range(sb) {
         return false;
     }
     let lhs = c2 * (qb * qb * (sb * sb) * (1.0 / 12.0)) * VALID_CERT_SLACK;
-    let l2 = [dot(d[0], d[0]), dot(d[1], d[1]), dot(d[2], d[2])];
     let delta = |a: usize, b: usize| {
         let x = sub(d[a], d[b]);
         dot(x, x) * VALID_CERT_DELTA_PAD + VALID_CERT_DELTA_ABS * (l2[a] + l2[b])
@@ -708,5 +767,65 @@ mod tests {
             cert_not_valid += (cert && !want) as usize;
         }
         assert!(yes > 10_000 && no > 10_000, "{yes} {no} {cert_not_valid}");
+    }
+
+    /// The layer loop's fast path from per-node lateral edges and the geometry pass's squared
+    /// bottom edges is the certificate with [`prism_certainly_valid`], bit for bit (the same
+    /// answer on every prism), so it only certifies prisms that [`prism_certainly_stops_nothing`]
+    /// and [`check_face_for_stop`] let through; a corner that does not move is never certified.
+    /// Random prisms: smooth and tilted, inverted, collapsed lateral edges, validity at its
+    /// bound, tiny and huge scales.
+    #[test]
+    fn lateral_fast_path_is_the_certificate() {
+        let mut rnd = crate::test_rng::xorshift(0x3c6e_f372_fe94_f82b);
+        let (mut certified, mut not, mut valid_cert_fails) = (0, 0, 0);
+        for case in 0..80_000 {
+            let qs: f64 = [0.1, 0.0, 0.5, 0.9, 0.3][case % 5];
+            let scale = [1.0, 1e-3, 1e3, 1e-30, 1e35, 1.0][(case / 5) % 6];
+            let mut bot = [[0.0; 3]; 3];
+            for p in bot.iter_mut() {
+                for c in p.iter_mut() {
+                    *c = rnd() - 0.5;
+                }
+            }
+            let (_, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            let h = [0.05, 0.3, 1.0, 1e-9, 0.0][(case / 7) % 5];
+            let tilt = [0.0, 0.05, 0.3, 1.5][(case / 3) % 4];
+            let mut top = bot;
+            for k in 0..3 {
+                let d = [0, 1, 2].map(|j| nb[j] + tilt * (rnd() - 0.5));
+                top[k] = [0, 1, 2].map(|j| bot[k][j] + h * d[j]);
+            }
+            match case % 11 {
+                0 => top[1] = top[0],
+                1 => top[2] = bot[2],
+                2 => top = top.map(|p| [p[0], p[1], -p[2]]),
+                _ => {}
+            }
+            let (bot, top) = (bot.map(|p| p.map(|c| c * scale)), top.map(|p| p.map(|c| c * scale)));
+            let (qb, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            let bl2 = [sub(bot[1], bot[0]), sub(bot[2], bot[1]), sub(bot[0], bot[2])].map(|e| dot(e, e));
+            let lat = [0, 1, 2].map(|k| lateral(bot[k], top[k]));
+            let fast = prism_certified_from_laterals(&top, &lat, bl2, qb, nb, qs);
+            let d = [sub(top[0], bot[0]), sub(top[1], bot[1]), sub(top[2], bot[2])];
+            let cert = rho_certainly_passes(&bot, &top, [true; 3], qb, nb, qs);
+            let want = cert && prism_certainly_valid(&bot, &d, qb, qs * qs + RHO_CERT_MARGIN);
+            assert_eq!(fast, want, "case {case}: {bot:?} {top:?}");
+            if fast {
+                certified += 1;
+                assert!(prism_certainly_stops_nothing(&bot, &top, qb, nb, qs), "case {case}");
+                assert_eq!(check_face_for_stop(bot, top, [true; 3], qb, nb, qs), None, "case {case}");
+            } else {
+                not += 1;
+                valid_cert_fails += cert as usize;
+            }
+            // a corner that does not move: never certified
+            for k in 0..3 {
+                let mut l = lat;
+                l[k] = NOT_MOVING;
+                assert!(!prism_certified_from_laterals(&top, &l, bl2, qb, nb, qs), "case {case}");
+            }
+        }
+        assert!(certified > 10_000 && not > 10_000 && valid_cert_fails > 100, "{certified} {not} {valid_cert_fails}");
     }
 }
