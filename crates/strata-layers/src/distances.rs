@@ -9,7 +9,7 @@
 
 use crate::classify::FrontGeometry;
 use crate::directions::q_angle_deg;
-use crate::front::{Front, NodeClass, StopReason};
+use crate::front::{Front, NodeClass, NodeState, StopReason};
 use crate::params::ResolvedParams;
 
 /// The corner factor α for a node class and the node's `Q(d)` in degrees, clamped.
@@ -44,6 +44,8 @@ pub struct StepScratch {
     work: Vec<u32>,
     next_work: Vec<u32>,
     in_work: Vec<bool>,
+    /// Per node: its number of active neighbours (the sweeps' divisor), `0` when stopped.
+    divisor: Vec<f64>,
 }
 
 /// Computes `front.node_step` for the active nodes of layer `m` (1-based) and stops the nodes
@@ -79,63 +81,84 @@ fn compute_steps_impl(
 ) {
     let nn = front.num_nodes();
     let t = &p.tuning;
-    let StepScratch { log_a, next, active, normals, work, next_work, in_work } = scratch;
+    let StepScratch { log_a, next, active, normals, work, next_work, in_work, divisor } = scratch;
     log_a.clear();
     log_a.resize(nn, 0.0);
     active.clear();
-    active.extend((0..nn).map(|i| front.is_active(i)));
+    active.extend(front.node_state.iter().map(|s| *s == NodeState::Active));
+    // α of flat and saddle nodes does not depend on Q(d): one value for all of them
+    let alpha_one = corner_factor(NodeClass::Flat, 0.0, t.alpha_min, t.alpha_max);
+    // ln(1) = +0 exactly (unclamped): skip the logarithm
+    let log_one = if alpha_one == 1.0 { 0.0 } else { alpha_one.ln() };
     work.clear();
-    for i in 0..nn {
-        if !active[i] {
+    let mut num_active = 0;
+    for (i, (&act, &class)) in active.iter().zip(&front.node_class).enumerate() {
+        if !act {
             continue;
         }
-        let class = front.node_class[i];
-        // α of flat and saddle nodes does not depend on Q(d): skip the angle
-        let q = if matches!(class, NodeClass::Concave | NodeClass::Convex) {
+        num_active += 1;
+        let la = if matches!(class, NodeClass::Concave | NodeClass::Convex) {
             normals.clear();
             normals.extend(front.node_faces.row(i).iter().map(|&f| geo.face_normal[f as usize]));
-            q_angle_deg(front.node_dir[i], normals)
+            let a = corner_factor(class, q_angle_deg(front.node_dir[i], normals), t.alpha_min, t.alpha_max);
+            if a == 1.0 {
+                0.0
+            } else {
+                a.ln()
+            }
         } else {
-            0.0
+            log_one
         };
-        // ln(1) = +0 exactly (flat and saddle nodes, unclamped): skip the logarithm
-        let a = corner_factor(class, q, t.alpha_min, t.alpha_max);
-        log_a[i] = if a == 1.0 { 0.0 } else { a.ln() };
-        if log_a[i] != 0.0 {
+        log_a[i] = la;
+        if la != 0.0 {
             work.push(i as u32);
         }
     }
-    next.clear();
-    next.extend_from_slice(log_a);
-    in_work.clear();
-    in_work.resize(nn, false);
-    let num_active = active.iter().filter(|&&a| a).count();
+    let nbrs = &front.node_nbrs;
     if work.len().saturating_mul(sweep_divisor) >= num_active && !work.is_empty() {
         // Many non-zero values: sweeps over every node, without the work lists. A stopped
         // node holds `+0.0`, so adding it to a neighbour sum changes nothing (the sums are
         // never `−0.0`: `ln α` of a clamped α ≠ 1 is far from the subnormals, and sums and
-        // halves of such values are `+0.0` or far from zero): the sums over the active
-        // neighbours without a branch.
+        // halves of such values are `+0.0` or far from zero): the sums over all neighbours
+        // without a branch, divided by the number of active ones (counted once per layer;
+        // 0 at a stopped node, which keeps its value).
+        divisor.clear();
+        divisor.extend(nbrs.offsets.windows(2).zip(active.iter()).map(|(w, &act)| {
+            let row = &nbrs.data[w[0] as usize..w[1] as usize];
+            if act {
+                row.iter().filter(|j| active[j.idx()]).count() as f64
+            } else {
+                0.0
+            }
+        }));
+        next.clear();
+        next.resize(nn, 0.0);
         for _ in 0..t.distance_smoothing_iters {
-            for i in 0..nn {
-                let (mut s, mut c) = (0.0, 0usize);
-                if active[i] {
-                    for j in front.node_nbrs.row(i) {
+            let rows = nbrs.offsets.windows(2).zip(divisor.iter());
+            for ((w, &c), (out, &own)) in rows.zip(next.iter_mut().zip(log_a.iter())) {
+                *out = if c > 0.0 {
+                    let mut s = 0.0;
+                    for j in &nbrs.data[w[0] as usize..w[1] as usize] {
                         s += log_a[j.idx()];
-                        c += active[j.idx()] as usize;
                     }
-                }
-                next[i] = if c > 0 { 0.5 * log_a[i] + 0.5 * s / c as f64 } else { log_a[i] };
+                    0.5 * own + 0.5 * s / c
+                } else {
+                    own
+                };
             }
             std::mem::swap(log_a, next);
         }
-    } else {
+    } else if !work.is_empty() {
+        next.clear();
+        next.extend_from_slice(log_a);
+        in_work.clear();
+        in_work.resize(nn, false);
         for _ in 0..t.distance_smoothing_iters {
             // the nodes to update: the non-zero ones and their neighbours, in node order
             next_work.clear();
             for &c in work.iter() {
                 let c = c as usize;
-                for j in std::iter::once(c).chain(front.node_nbrs.row(c).iter().map(|j| j.idx())) {
+                for j in std::iter::once(c).chain(nbrs.row(c).iter().map(|j| j.idx())) {
                     if active[j] && !in_work[j] {
                         in_work[j] = true;
                         next_work.push(j as u32);
@@ -152,7 +175,7 @@ fn compute_steps_impl(
                 let i = i as usize;
                 in_work[i] = false;
                 let (mut s, mut c) = (0.0, 0usize);
-                for j in front.node_nbrs.row(i) {
+                for j in nbrs.row(i) {
                     if active[j.idx()] {
                         s += log_a[j.idx()];
                         c += 1;
@@ -167,18 +190,23 @@ fn compute_steps_impl(
             }
             work.clear();
             work.extend(next_work.iter().copied().filter(|&i| log_a[i as usize] != 0.0));
+            if work.is_empty() {
+                break;
+            }
         }
     }
     let grow = p.growth.powi(m as i32 - 1);
+    let ratio = p.transition_ratio;
+    // exp(±0) = 1 exactly: where smoothing left ln α = 0, α is 1 clamped
     for i in 0..nn {
-        if !front.is_active(i) {
+        if !active[i] {
             continue;
         }
-        // exp(±0) = 1 exactly: skip the exponential where smoothing left α = 1
-        let a = if log_a[i] == 0.0 { 1.0 } else { log_a[i].exp() }.clamp(t.alpha_min, t.alpha_max);
+        let la = log_a[i];
+        let a = if la == 0.0 { alpha_one } else { la.exp().clamp(t.alpha_min, t.alpha_max) };
         let h = a * grow * front.node_h0[i];
         front.node_step[i] = h;
-        if h > p.transition_ratio * geo.spacing[i] {
+        if h > ratio * geo.spacing[i] {
             front.stop(i, StopReason::Transition);
         }
     }
@@ -191,8 +219,50 @@ mod tests {
     use crate::directions::marching_direction;
     use crate::params::LayerParams;
 
+    /// The distances by their definition: α per active node, `distance_smoothing_iters` Jacobi
+    /// sweeps `ln α ← ½ ln α + ½ · mean of the active neighbours' ln α` over every active node,
+    /// then `h = α μ^{m−1} h0` and the transition stop (the reference of the test below).
+    fn reference_steps(front: &mut Front, geo: &FrontGeometry, m: u32, p: &ResolvedParams) {
+        let t = &p.tuning;
+        let nn = front.num_nodes();
+        let mut log_a = vec![0.0; nn];
+        for i in 0..nn {
+            if front.is_active(i) {
+                let ns: Vec<[f64; 3]> = front.node_faces.row(i).iter().map(|&f| geo.face_normal[f as usize]).collect();
+                let a =
+                    corner_factor(front.node_class[i], q_angle_deg(front.node_dir[i], &ns), t.alpha_min, t.alpha_max);
+                log_a[i] = if a == 1.0 { 0.0 } else { a.ln() };
+            }
+        }
+        for _ in 0..t.distance_smoothing_iters {
+            let mut next = log_a.clone();
+            for i in 0..nn {
+                let (mut s, mut c) = (0.0, 0usize);
+                for j in front.node_nbrs.row(i) {
+                    if front.is_active(i) && front.is_active(j.idx()) {
+                        s += log_a[j.idx()];
+                        c += 1;
+                    }
+                }
+                if c > 0 {
+                    next[i] = 0.5 * log_a[i] + 0.5 * s / c as f64;
+                }
+            }
+            log_a = next;
+        }
+        for i in 0..nn {
+            if front.is_active(i) {
+                let a = if log_a[i] == 0.0 { 1.0 } else { log_a[i].exp() }.clamp(t.alpha_min, t.alpha_max);
+                front.node_step[i] = a * p.growth.powi(m as i32 - 1) * front.node_h0[i];
+                if front.node_step[i] > p.transition_ratio * geo.spacing[i] {
+                    front.stop(i, StopReason::Transition);
+                }
+            }
+        }
+    }
+
     /// The sweeps over every node and the work lists give the same steps and stops, on fronts
-    /// with convex and concave nodes, some nodes stopped.
+    /// with convex and concave nodes, some nodes stopped, and those of the definition.
     #[test]
     fn sweeps_and_work_lists_agree() {
         use strata_mesh::shapes::{box_surface, l_block};
@@ -226,6 +296,10 @@ mod tests {
                 let bits = |f: &Front| f.node_step.iter().map(|h| h.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&a), bits(&b));
                 assert_eq!(a.node_state, b.node_state);
+                let mut r = front.clone();
+                reference_steps(&mut r, &geo, m, &p);
+                assert_eq!(bits(&a), bits(&r));
+                assert_eq!(a.node_state, r.node_state);
             }
         }
         assert!(nonzero > 0);
