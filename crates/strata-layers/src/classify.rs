@@ -47,6 +47,8 @@ pub struct FrontGeometry {
     /// Per node after [`FrontGeometry::compute_for_layer`]: active with a zero face normal (a
     /// degenerate face); unset (stale) after [`FrontGeometry::compute`].
     pub degenerate: Vec<bool>,
+    /// Whether some face normal is `[0; 3]` (a degenerate face), from the face pass.
+    any_zero_normal: bool,
     /// Work arrays of the per-layer computation, kept across layers (no per-layer allocation).
     needs_angles: Vec<bool>,
     count: Vec<u32>,
@@ -145,6 +147,7 @@ impl FrontGeometry {
         count.clear();
         count.resize(nn, 0);
         let spacing = &mut out.spacing;
+        let mut any_zero = false;
         let outs = out.face_normal.iter_mut().zip(out.face_shape.iter_mut()).zip(out.face_l2.iter_mut());
         let rows = front.faces.iter().zip(&front.face_adj).zip(outs);
         for (f, ((t, adj), ((normal, shape), face_l2))) in rows.enumerate() {
@@ -153,6 +156,7 @@ impl FrontGeometry {
             *shape = q;
             *normal = n;
             *face_l2 = l2;
+            any_zero |= is_zero(n);
             // Edge `e` joins `v[e]` and `v[e + 1]`: its length is the root of `l2[e]` (the
             // same products as `|v[e] − v[e + 1]|`, the difference only negated). It is the
             // face's own when interior and the neighbour's index is higher (`adj / 3 > f`,
@@ -170,6 +174,7 @@ impl FrontGeometry {
                 count[b] += own as u32;
             }
         }
+        out.any_zero_normal = any_zero;
     }
 
     /// The layer variant's flat test, per active node from its row of face normals (in
@@ -188,6 +193,7 @@ impl FrontGeometry {
         out.degenerate.clear();
         out.degenerate.resize(nn, false);
         let normals = &out.face_normal;
+        let any_zero = out.any_zero_normal;
         let rows = front.node_faces.offsets.windows(2).zip(&front.node_state);
         let outs = out.flat.iter_mut().zip(out.flat_dir.iter_mut().zip(out.flat_min_dot.iter_mut()));
         let rows = rows.zip(needs_angles.iter_mut().zip(out.degenerate.iter_mut()));
@@ -198,12 +204,11 @@ impl FrontGeometry {
             }
             let row = &front.node_faces.data[w[0] as usize..w[1] as usize];
             let mut sum = [0.0; 3];
-            let mut zero = false;
             for &f in row {
-                let n = normals[f as usize];
-                sum = add(sum, n);
-                zero |= n == [0.0; 3];
+                sum = add(sum, normals[f as usize]);
             }
+            // a zero normal at the node: looked for only when the face pass found one
+            let zero = any_zero && row.iter().any(|&f| is_zero(normals[f as usize]));
             // the mean (as `mean_normal`: undefined for a tiny sum) and its `min_dot`, folded
             // in row order; `[0; 3]` and `-inf` where undefined
             let (d, m) = match crate::directions::unit_of_sum(sum) {
@@ -272,6 +277,12 @@ impl FrontGeometry {
         }
         out.angle_edges = list;
     }
+}
+
+/// `n == [0; 3]` (also for `-0.0` components), without the slice comparison.
+#[inline(always)]
+fn is_zero(n: [f64; 3]) -> bool {
+    (n[0] == 0.0) & (n[1] == 0.0) & (n[2] == 0.0)
 }
 
 /// [`is_flat_cos`] of the normals of the faces `row`.
@@ -436,8 +447,12 @@ mod tests {
     fn layer_geometry_matches_the_full_one_where_used() {
         use strata_mesh::shapes::{box_surface, l_block};
         let t = LayerTuning::default();
-        let (mut flat, mut curved) = (0, 0);
-        for s in [box_surface([0.0; 3], [1.0; 3], 5), l_block()] {
+        let (mut flat, mut curved, mut degenerate) = (0, 0, 0);
+        for (s, collapse) in [
+            (box_surface([0.0; 3], [1.0; 3], 5), false),
+            (l_block(), false),
+            (box_surface([0.0; 3], [1.0; 3], 5), true),
+        ] {
             let mut front = Front::build(&s, &[true], 1e-3).unwrap();
             // a bumpy front, some nodes stopped
             for i in 0..front.num_nodes() {
@@ -446,6 +461,13 @@ mod tests {
                 if k == 5 {
                     front.node_state[i] = crate::front::NodeState::Stopped(crate::front::StopReason::Quality);
                 }
+            }
+            if collapse {
+                // an edge of length zero, at active nodes: its two faces have zero normals
+                let [a, b, _] = front.faces[0];
+                front.node_pos[b.idx()] = front.node_pos[a.idx()];
+                front.node_state[a.idx()] = crate::front::NodeState::Active;
+                front.node_state[b.idx()] = crate::front::NodeState::Active;
             }
             let (mut full, mut layer) = (FrontGeometry::default(), FrontGeometry::default());
             FrontGeometry::compute(&front, &mut full);
@@ -469,6 +491,7 @@ mod tests {
                     // cleared at a flat node with a zero normal
                     let zero = normals.contains(&[0.0; 3]);
                     assert_eq!(layer.degenerate[i], zero, "node {i}");
+                    degenerate += zero as usize;
                     let (d, md) = match crate::directions::mean_normal(&normals) {
                         Some(d) if !(want_flat && zero) => (d, crate::directions::min_dot(d, &normals)),
                         _ => ([0.0; 3], f64::NEG_INFINITY),
@@ -489,6 +512,6 @@ mod tests {
                 }
             }
         }
-        assert!(flat > 0 && curved > 0, "{flat} {curved}");
+        assert!(flat > 0 && curved > 0 && degenerate > 0, "{flat} {curved} {degenerate}");
     }
 }
