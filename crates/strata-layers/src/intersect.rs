@@ -784,7 +784,7 @@ impl IntersectionChecker {
         self.flag.resize_with(nn, || AtomicU8::new(0));
         let (pts, old, tris) = (&self.points, &self.old_points, &self.tris);
         let (flag, face_moves) = (&self.flag, &self.face_moves);
-        let point_box = &self.point_box;
+        let (point_box, box_tree) = (&self.point_box, &self.box_tree);
         let (owned_start, owned) = (&self.owned_start, &self.owned);
         let (step, prox) = (&front.node_step, self.proximity);
         let own_of = |i: usize| owned_at(old, pts, step, prox, i);
@@ -793,6 +793,11 @@ impl IntersectionChecker {
         };
         // the node tests of the moving node `o` against triangle g (not containing it)
         let node_test = |o: &Owned, g: usize| {
+            // g's tree box contains its old and new box, and seg ⊂ seg_r: without an overlap
+            // neither box test below can pass (one box read instead of six points)
+            if !o.seg_r.overlaps(&box_tree[g]) {
+                return;
+            }
             let tg = tris[g];
             let new_g = tri_of(pts, tg);
             let old_g = tri_of(old, tg);
