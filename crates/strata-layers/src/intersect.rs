@@ -333,42 +333,49 @@ fn adjacent_pairs(
         num_points,
         tris.iter().enumerate().flat_map(|(k, t)| t.iter().map(move |&v| (v as usize, k as u32))),
     );
-    // the triangles other than f sharing a vertex with f, ascending: a merge of the corners'
-    // rows (each ascending, as `Csr::from_pairs` keeps the order of the pairs) without repeats
-    let adjacent = |f: usize, row: &mut Vec<u32>| {
-        row.clear();
+    // the triangles other than f sharing a vertex with f, ascending, each with the mask of the
+    // corners of f whose rows hold it (bit k: the triangle contains `tris[f][k]`): a merge of
+    // the corners' rows (each ascending, as `Csr::from_pairs` keeps the order of the pairs)
+    // without repeats. The mask gives the shared count (its bits, a repeated corner counted
+    // as often as it repeats) and which corners of f a triangle contains, without comparing
+    // corners.
+    let adjacent = |f: usize, row: &mut Vec<u32>, masks: &mut Vec<u8>| {
         let t = tris[f];
-        let (mut r0, mut r1, mut r2) = (inc.row(t[0] as usize), inc.row(t[1] as usize), inc.row(t[2] as usize));
+        let mut r = [inc.row(t[0] as usize), inc.row(t[1] as usize), inc.row(t[2] as usize)];
         loop {
             let head = |r: &[u32]| r.first().copied().unwrap_or(u32::MAX);
-            let g = head(r0).min(head(r1)).min(head(r2));
+            let g = head(r[0]).min(head(r[1])).min(head(r[2]));
             if g == u32::MAX {
                 break;
             }
-            for r in [&mut r0, &mut r1, &mut r2] {
-                while r.first() == Some(&g) {
-                    *r = &r[1..];
+            let mut mask = 0u8;
+            for (k, rk) in r.iter_mut().enumerate() {
+                if rk.first() == Some(&g) {
+                    mask |= 1 << k;
+                    while rk.first() == Some(&g) {
+                        *rk = &rk[1..];
+                    }
                 }
             }
             if g as usize != f {
                 row.push(g);
+                masks.push(mask);
             }
         }
     };
-    let mut row: Vec<u32> = Vec::new();
     let mut edge_pairs = Vec::new();
     // the rows of the front faces, kept for the owners' `cand` rows below
     let mut rows_start: Vec<u32> = Vec::with_capacity(nf + 1);
-    let mut rows: Vec<u32> = Vec::new();
+    let mut rows: Vec<u32> = Vec::with_capacity(13 * nf);
+    let mut masks: Vec<u8> = Vec::with_capacity(13 * nf);
     for f in 0..nf {
-        adjacent(f, &mut row);
-        rows_start.push(rows.len() as u32);
-        rows.extend_from_slice(&row);
-        for &g in &row {
-            let tg = tris[g as usize];
-            let shared = tris[f].iter().filter(|v| tg.contains(v)).count();
+        let s = rows.len();
+        rows_start.push(s as u32);
+        adjacent(f, &mut rows, &mut masks);
+        for (&g, &m) in rows[s..].iter().zip(&masks[s..]) {
+            let shared = m.count_ones() as usize;
             if shared >= 2 && (g as usize >= nf || g as usize > f) {
-                let (ta, tb) = (tris[f], tg);
+                let (ta, tb) = (tris[f], tris[g as usize]);
                 let distinct = |t: [u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
                 let mut hinge = [u32::MAX; 4];
                 if shared == 2 && distinct(ta) && distinct(tb) {
@@ -384,12 +391,20 @@ fn adjacent_pairs(
     }
     rows_start.push(rows.len() as u32);
     let mut cand_start = Vec::with_capacity(owner.len() + 1);
-    let mut cand = Vec::new();
+    let mut cand = Vec::with_capacity(10 * owner.len());
     for (i, &f) in owner.iter().enumerate() {
         cand_start.push(cand.len() as u32);
         if (f as usize) < nf {
-            let row = &rows[rows_start[f as usize] as usize..rows_start[f as usize + 1] as usize];
-            cand.extend(row.iter().filter(|&&g| !tris[g as usize].contains(&(i as u32))));
+            let f = f as usize;
+            let (s, e) = (rows_start[f] as usize, rows_start[f + 1] as usize);
+            // the corners of f that are node i (its owner face contains it): a triangle
+            // contains i exactly when its mask has one of these bits
+            let own = (0..3).filter(|&k| tris[f][k] == i as u32).fold(0u8, |m, k| m | 1 << k);
+            if own != 0 {
+                cand.extend(rows[s..e].iter().zip(&masks[s..e]).filter(|&(_, &m)| m & own == 0).map(|(&g, _)| g));
+            } else {
+                cand.extend(rows[s..e].iter().filter(|&&g| !tris[g as usize].contains(&(i as u32))));
+            }
         }
     }
     cand_start.push(cand.len() as u32);
@@ -767,12 +782,15 @@ impl IntersectionChecker {
         for (b, t) in self.box_tree.iter_mut().zip(tris) {
             *b = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
         }
-        let (bt, fm) = (&self.box_tree, &self.face_moves);
-        self.pairs.clear();
-        self.pairs.extend(self.skin_pairs.iter().copied().filter(|&(a, b)| {
-            let (a, b) = (a as usize, b as usize);
-            (fm[a] || fm[b]) && bt[a].overlaps(&bt[b])
-        }));
+        let (bt, fm, pairs) = (&self.box_tree, &self.face_moves, &mut self.pairs);
+        pairs.clear();
+        // a plain loop (the filtered `extend` compiles to a slower loop in some builds)
+        for &(a, b) in &self.skin_pairs {
+            let (i, j) = (a as usize, b as usize);
+            if (fm[i] | fm[j]) && bt[i].overlaps(&bt[j]) {
+                pairs.push((a, b));
+            }
+        }
     }
 
     /// The exact tests of a check (fixed lists, the near masks, `pairs`) into `flag`.
@@ -970,6 +988,62 @@ mod tests {
             }
         }
         assert!(cases > 10, "{cases}");
+    }
+
+    /// The fixed lists built by merging the corners' rows with their corner masks are those of
+    /// the plain definition (every triangle sharing a corner, counted by comparing corners),
+    /// also for triangles with a repeated corner and for owners not holding their node.
+    #[test]
+    fn adjacent_pairs_match_their_definition() {
+        use strata_mesh::shapes::box_surface;
+        let s = box_surface([0.0; 3], [1.0; 3], 3);
+        let mut tris: Vec<[u32; 3]> = s.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect();
+        let nf = tris.len();
+        let np = s.points.len();
+        // boundary triangles after the front faces: some share an edge or a corner with front
+        // faces, some have a repeated corner, some are in the front faces' own order
+        let extra = np as u32;
+        tris.extend([[0, 1, extra], [extra, extra + 1, 2], [3, 3, extra + 1], [tris[5][1], tris[5][0], extra]]);
+        tris.push(tris[7]);
+        tris[4] = [tris[4][0], tris[4][0], tris[4][2]];
+        let mut rnd = xorshift(7);
+        let owner: Vec<u32> = (0..np)
+            .map(|i| {
+                let fs: Vec<u32> = (0..nf as u32).filter(|&f| tris[f as usize].contains(&(i as u32))).collect();
+                match (fs.is_empty(), rnd() < 0.1) {
+                    (true, _) => u32::MAX,
+                    (false, true) => (fs[0] + 1) % nf as u32, // a face that need not hold i
+                    (false, false) => fs[(rnd() * fs.len() as f64) as usize],
+                }
+            })
+            .collect();
+        let (edge_pairs, cand_start, cand, _) = adjacent_pairs(&tris, nf, np + 2, &owner);
+        let shared = |a: usize, b: usize| tris[a].iter().filter(|v| tris[b].contains(v)).count();
+        let mut want = Vec::new();
+        for f in 0..nf {
+            for g in 0..tris.len() {
+                if g != f && shared(f, g) >= 2 && (g >= nf || g > f) {
+                    want.push((f as u32, g as u32, shared(f, g) as u8));
+                }
+            }
+        }
+        let got: Vec<(u32, u32, u8)> = edge_pairs.iter().map(|e| (e.a, e.b, e.shared)).collect();
+        assert_eq!(got, want);
+        assert!(got.iter().any(|e| e.2 == 3) && got.iter().any(|e| e.1 as usize >= nf), "{got:?}");
+        for (i, &f) in owner.iter().enumerate() {
+            let row = &cand[cand_start[i] as usize..cand_start[i + 1] as usize];
+            let want: Vec<u32> = if (f as usize) < nf {
+                let f = f as usize;
+                (0..tris.len() as u32)
+                    .filter(|&g| {
+                        g as usize != f && shared(f, g as usize) > 0 && !tris[g as usize].contains(&(i as u32))
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            assert_eq!(row, &want[..], "node {i}");
+        }
     }
 
     /// Reference semantics of [`IntersectionChecker::check_layer`], by brute force over every
