@@ -41,7 +41,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 use rayon::prelude::*;
 use strata_mesh::geom::{cross, dot, sub};
 use strata_mesh::{Csr, SurfaceMesh};
-use strata_predicates::{orient3d_filtered as orient3d, Sign};
+use strata_predicates::{orient3d_filtered as orient3d, orient3d_semi_static_bound, orient3d_with_static_bound, Sign};
 use strata_spatial::{
     closest_point_on_triangle, mesh_triangles_intersect, segment_intersects_triangle, Aabb, BuildMethod, Bvh, RefitMap,
 };
@@ -898,6 +898,17 @@ impl IntersectionChecker {
         // The adjacent pairs, from the fixed lists: the same tests as for the tree's pairs.
         // Two triangles sharing two vertices have overlapping new boxes (both contain those
         // points): the box gate of the tree's pairs always passes and is left out.
+        // The hinge test's `orient3d` runs behind one static bound for the check: after
+        // `update_skins` every point of a triangle (old and new position) lies in its point
+        // skin, so in the root box of the skin tree, and any coordinate difference between
+        // them is at most that box's extent ([`orient3d_semi_static_bound`] of its corners;
+        // NaN, i.e. always the filtered test, when there is no tree or the extents are out of
+        // the bound's range). The sign is exact either way.
+        let hinge_bound = self
+            .bvh
+            .as_ref()
+            .and_then(Bvh::root_aabb)
+            .map_or(f64::NAN, |r| orient3d_semi_static_bound(&[r.min, r.max]));
         self.edge_pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
             for e in chunk {
                 let (a, b) = (e.a as usize, e.b as usize);
@@ -906,7 +917,13 @@ impl IntersectionChecker {
                 }
                 let [u, v, p, q] = e.hinge;
                 let meet = if u != u32::MAX {
-                    orient3d(&pts[u as usize], &pts[v as usize], &pts[p as usize], &pts[q as usize]) == Sign::Zero
+                    orient3d_with_static_bound(
+                        &pts[u as usize],
+                        &pts[v as usize],
+                        &pts[p as usize],
+                        &pts[q as usize],
+                        hinge_bound,
+                    ) == Sign::Zero
                         && mesh_triangles_intersect(&tri_of(pts, tris[a]), tris[a], &tri_of(pts, tris[b]), tris[b])
                 } else {
                     triangles_meet_improperly(pts, tris[a], tris[b], e.shared as usize)
@@ -1248,6 +1265,15 @@ mod tests {
     /// force over all pairs). Returns the number of listed pairs.
     fn assert_skin_list_exact(c: &IntersectionChecker) -> usize {
         let tris = &c.tris;
+        // the root box of the skin tree holds every corner at its old and new position (the
+        // hinge tests' static bound relies on it)
+        let root = c.bvh.as_ref().and_then(Bvh::root_aabb).expect("a tree");
+        for t in tris {
+            for &v in t {
+                let v = v as usize;
+                assert!(root.contains_point(&c.points[v]) && root.contains_point(&c.old_points[v]), "point {v}");
+            }
+        }
         for (f, t) in tris.iter().enumerate() {
             let ps = &c.point_skin;
             let u = ps[t[0] as usize].union(&ps[t[1] as usize]).union(&ps[t[2] as usize]);
