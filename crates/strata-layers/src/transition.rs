@@ -713,6 +713,21 @@ mod tests {
         assert!(plain > 5_000 && plain_certified * 100 > plain * 99, "{plain_certified} of {plain}");
     }
 
+    /// A triangle with corners uniform in [−0.5, 0.5]³.
+    fn random_triangle(rnd: &mut impl FnMut() -> f64) -> [[f64; 3]; 3] {
+        [(); 3].map(|_| [(); 3].map(|_| rnd() - 0.5))
+    }
+
+    /// The top of a prism over `bot`: each corner raised by `h` along the bottom's normal
+    /// tilted at random by up to `tilt / 2` per coordinate.
+    fn raised_top(rnd: &mut impl FnMut() -> f64, bot: &[[f64; 3]; 3], h: f64, tilt: f64) -> [[f64; 3]; 3] {
+        let (_, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+        bot.map(|b| {
+            let d = [0, 1, 2].map(|j| nb[j] + tilt * (rnd() - 0.5));
+            [0, 1, 2].map(|j| b[j] + h * d[j])
+        })
+    }
+
     /// The one-pass prism test is the certificate and the exact validity test, on random
     /// prisms: good, tilted, inverted, exactly flat (coplanar corners, so determinants inside
     /// the filter's bound), collapsed lateral edges, tiny and huge scales.
@@ -724,26 +739,16 @@ mod tests {
         for case in 0..80_000 {
             let qs: f64 = [0.1, 0.0, 0.5, 1.0, 0.3, 1.5][case % 6];
             let scale = [1.0, 1e-3, 1e3, 1e-30, 1e35, 1.0, 1.0][(case / 6) % 7];
-            let mut bot = [[0.0; 3]; 3];
-            for p in bot.iter_mut() {
-                for c in p.iter_mut() {
-                    *c = rnd() - 0.5;
-                }
-            }
+            let mut bot = random_triangle(&mut rnd);
             if case % 5 == 0 {
                 // a flat bottom on z = 0 (exact zeros in the determinants)
                 for p in bot.iter_mut() {
                     p[2] = 0.0;
                 }
             }
-            let (_, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
             let h = [0.05, 0.3, 1.0, 1e-9, 0.0][(case / 7) % 5];
             let tilt = [0.0, 0.3, 1.5, 4.0][(case / 3) % 4];
-            let mut top = bot;
-            for k in 0..3 {
-                let d = [0, 1, 2].map(|j| nb[j] + tilt * (rnd() - 0.5));
-                top[k] = [0, 1, 2].map(|j| bot[k][j] + h * d[j]);
-            }
+            let mut top = raised_top(&mut rnd, &bot, h, tilt);
             match case % 13 {
                 0 => top[1] = top[0],
                 1 => top[2] = bot[2],
@@ -782,20 +787,10 @@ mod tests {
         for case in 0..80_000 {
             let qs: f64 = [0.1, 0.0, 0.5, 0.9, 0.3][case % 5];
             let scale = [1.0, 1e-3, 1e3, 1e-30, 1e35, 1.0][(case / 5) % 6];
-            let mut bot = [[0.0; 3]; 3];
-            for p in bot.iter_mut() {
-                for c in p.iter_mut() {
-                    *c = rnd() - 0.5;
-                }
-            }
-            let (_, nb) = tri_shape_normal(bot[0], bot[1], bot[2]);
+            let bot = random_triangle(&mut rnd);
             let h = [0.05, 0.3, 1.0, 1e-9, 0.0][(case / 7) % 5];
             let tilt = [0.0, 0.05, 0.3, 1.5][(case / 3) % 4];
-            let mut top = bot;
-            for k in 0..3 {
-                let d = [0, 1, 2].map(|j| nb[j] + tilt * (rnd() - 0.5));
-                top[k] = [0, 1, 2].map(|j| bot[k][j] + h * d[j]);
-            }
+            let mut top = raised_top(&mut rnd, &bot, h, tilt);
             match case % 11 {
                 0 => top[1] = top[0],
                 1 => top[2] = bot[2],
