@@ -234,13 +234,16 @@ fn smooth_impl(
     // concave diagonals of triangulated convex surfaces) extra iterations only cost time.
     // Breadth-first from the strongly concave nodes, CONCAVE_RINGS rings through any node:
     // the cost follows the size of the region, not CONCAVE_RINGS sweeps over all nodes.
+    // (Not needed by the repair iterations, which are all global.)
     near_concave.clear();
-    near_concave.extend((0..nn).map(|i| front.is_active(i) && geo.phi_min[i] < STRONG_CONCAVE_DEG));
     ring.clear();
-    ring.extend((0..nn).filter(|&i| near_concave[i]));
+    if repair.is_none() {
+        near_concave.extend((0..nn).map(|i| front.is_active(i) && geo.phi_min[i] < STRONG_CONCAVE_DEG));
+        ring.extend((0..nn).filter(|&i| near_concave[i]));
+    }
     next_ring.clear();
     for _ in 0..CONCAVE_RINGS {
-        if ring.is_empty() || repair.is_some() {
+        if ring.is_empty() {
             break;
         }
         next_ring.clear();
@@ -338,36 +341,28 @@ fn smooth_impl(
     // The sweep starts at the non-flat nodes; flat ones join when a neighbour changes.
     changed_list.clear();
     if repair.is_some() {
-        // carry the last full smoothing's change over (halved, then quartered, when not
-        // accepted)
-        for i in 0..nn.min(corr.len()) {
-            let c = corr[i];
-            if !front.is_active(i) || c == [0.0; 3] {
-                continue;
-            }
-            let r0 = front.node_dir[i];
-            for g in [1.0, 0.5, 0.25] {
-                let Some(cand) = normalize(add(r0, scale(c, g))) else { break };
-                if accepts_with(
-                    &node[i],
-                    floor[i],
-                    &front.node_faces.offsets,
-                    &front.node_faces.data,
-                    &geo.face_normal,
-                    i,
-                    cand,
-                ) {
-                    front.node_dir[i] = cand;
-                    break;
+        // Carry the last full smoothing's change over (halved, then quartered, when not
+        // accepted). The sweep starts where the full one does (the non-flat nodes) and at the
+        // nodes with a change to carry, accepted or not (their neighbours join as in any
+        // iteration).
+        for i in 0..nn {
+            let c = corr.get(i).copied().unwrap_or([0.0; 3]);
+            let carry = front.is_active(i) && c != [0.0; 3];
+            if carry {
+                let r0 = front.node_dir[i];
+                for g in [1.0, 0.5, 0.25] {
+                    let Some(cand) = normalize(add(r0, scale(c, g))) else { break };
+                    let (fo, fd) = (&front.node_faces.offsets, &front.node_faces.data);
+                    if accepts_with(&node[i], floor[i], fo, fd, &geo.face_normal, i, cand) {
+                        front.node_dir[i] = cand;
+                        break;
+                    }
                 }
             }
+            if smoothable[i] && (carry || front.node_class[i] != NodeClass::Flat) {
+                changed_list.push(i as u32);
+            }
         }
-        // the sweep starts where the full one does (the non-flat nodes) and where the carried
-        // change moved a node (its neighbours join as in any iteration)
-        changed_list.extend((0..nn as u32).filter(|&i| {
-            let i = i as usize;
-            smoothable[i] && (front.node_class[i] != NodeClass::Flat || (i < corr.len() && corr[i] != [0.0; 3]))
-        }));
     } else {
         changed_list.extend(
             (0..nn as u32).filter(|&i| smoothable[i as usize] && front.node_class[i as usize] != NodeClass::Flat),
@@ -605,8 +600,8 @@ fn floor_and_slack(m0: f64, sin_margin: f64, sin_cap: f64) -> (f64, f64) {
 /// own test (within the slack of `r`, or visible with the floor of `r`); else with `c/2`,
 /// then `c/4`; else it keeps `r`. A node the last full smoothing did not move, or one that
 /// was not active then, keeps `r`. Then `direction_smoothing_repair_iters` global Jacobi
-/// iterations run from there, with this layer's rows and tests, over the non-flat nodes,
-/// the moved ones and (as in any iteration) the neighbours of the changed ones.
+/// iterations run from there, with this layer's rows and tests, starting at the non-flat
+/// nodes and those with a change to carry (their neighbours join as in any iteration).
 ///
 /// Why: the front moves little from one layer to the next, and the smoothing's change
 /// `s − r` (the fan at concave and convex features, which the layers carry along) moves
@@ -616,11 +611,10 @@ fn floor_and_slack(m0: f64, sin_margin: f64, sin_cap: f64) -> (f64, f64) {
 /// (period 3, 2 repair iterations, each reused layer against a full smoothing of it): median
 /// 0.34–0.49°, 90th percentile 1.5–1.8°, 99th 3.2–6.2°, where the fresh directions are at
 /// 2.9–3.3°, 12.5–15.9° and 44–45°; on ONERA M6 fine a 90th percentile of 0.50–0.70° and a
-/// 99th of 2.1–3.6°. No carried
-/// direction is less visible than a smoothed one may be, and the element and intersection
-/// checks of the layer run on it as on any other. The carried change never feeds the next
-/// one (each comes from the last full smoothing), so the smoothing does not accumulate over
-/// the layers. The quality study is in the stop 13 closing note.
+/// 99th of 2.1–3.6°. No carried direction is less visible than a smoothed one may be, and the
+/// element and intersection checks of the layer run on it as on any other. The carried change
+/// never feeds the next one (each comes from the last full smoothing), so the smoothing does
+/// not accumulate over the layers. The quality study is in the stop 13 closing note.
 pub fn reuse_smoothing(
     front: &mut Front,
     geo: &FrontGeometry,
@@ -719,8 +713,7 @@ mod tests {
     /// Checks that every direction of `front` is a unit vector, visible with the margin and
     /// within the tilt cap (or its initial tilt, `md`).
     fn check_directions(front: &Front, geo: &FrontGeometry, t: &LayerTuning, md: &[f64]) {
-        let sin_margin = t.visibility_margin_deg.to_radians().sin();
-        let sin_cap = (90.0 - t.smoothing_max_angle_deg).to_radians().sin();
+        let (sin_margin, sin_cap) = sin_margin_and_cap(t);
         for i in 0..front.num_nodes() {
             let m = min_dot(front.node_dir[i], &normals(front, geo, i));
             assert!(m >= sin_margin.max(sin_cap.min(md[i])) - 1e-12, "node {i}: {m}");
