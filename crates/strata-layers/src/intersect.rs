@@ -130,6 +130,9 @@ pub struct IntersectionChecker {
     /// Nodes whose mask is to be recomputed (buffer), and their marks.
     dirty: Vec<u32>,
     in_dirty: Vec<bool>,
+    /// How many of its current steps a new node skin reaches ahead: [`SKIN_AHEAD`], or less
+    /// when fewer layers are left (see [`IntersectionChecker::set_layers_left`]).
+    skin_ahead: f64,
 }
 
 /// A new skin of a node contains its moving position this many of its current steps ahead
@@ -512,7 +515,28 @@ impl IntersectionChecker {
             near_mask: vec![0; nn],
             dirty: Vec::new(),
             in_dirty: vec![false; nn],
+            skin_ahead: SKIN_AHEAD,
         }
+    }
+
+    /// Tells the checker that after the layer about to be checked, at most `left` layers
+    /// follow, their steps growing by about `growth` each: a new node skin then reaches only
+    /// as far ahead as those layers go, `min(SKIN_AHEAD, growth + growth² + … + growth^left)`
+    /// current steps (no reach for the last layer), which keeps the skin list of the last
+    /// layers, where the steps are largest, short. A node that goes further gets a new skin
+    /// as usual. The skins only decide which pairs are kept in the list, never which pairs
+    /// are tested, so this changes no result.
+    pub fn set_layers_left(&mut self, left: u32, growth: f64) {
+        let g = if growth >= 1.0 { growth } else { 1.0 };
+        let (mut reach, mut s) = (0.0, 1.0);
+        for _ in 0..left {
+            s *= g;
+            reach += s;
+            if reach >= SKIN_AHEAD {
+                break;
+            }
+        }
+        self.skin_ahead = if reach < SKIN_AHEAD { reach } else { SKIN_AHEAD };
     }
 
     /// Appends `(node, reason)` for moving nodes whose tentative images `img` make the front
@@ -612,6 +636,7 @@ impl IntersectionChecker {
             Self::node_skin(
                 &owned_at(&self.old_points, &self.points, &front.node_step, self.proximity, i),
                 front.node_step[i],
+                self.skin_ahead,
             )
         } else {
             Aabb::from_points(&[self.old_points[i]])
@@ -619,13 +644,13 @@ impl IntersectionChecker {
     }
 
     /// A new skin of the moving node `o` (with step `step`): its segment, extended
-    /// [`SKIN_AHEAD`] times ahead, grown by its proximity radius and [`SKIN_MARGIN`] steps
+    /// `ahead` times ahead ([`SKIN_AHEAD`] or less, see [`Self::set_layers_left`]), grown by its proximity radius and [`SKIN_MARGIN`] steps
     /// (`seg_r` itself when that overflows).
     #[inline]
-    fn node_skin(o: &Owned, step: f64) -> Aabb {
+    fn node_skin(o: &Owned, step: f64, ahead: f64) -> Aabb {
         let (x, y) = (o.x, o.y);
         let mut sk = o.seg;
-        sk.grow(&[0, 1, 2].map(|k| y[k] + SKIN_AHEAD * (y[k] - x[k])));
+        sk.grow(&[0, 1, 2].map(|k| y[k] + ahead * (y[k] - x[k])));
         let m = o.r.max(0.0) + SKIN_MARGIN * step;
         let sk = if m.is_finite() { sk.inflated(m.max(0.0)) } else { sk };
         if sk.is_valid() && box_contains(&sk, &o.seg_r) {
@@ -1331,6 +1356,10 @@ mod tests {
             let mut alive = vec![true; nn];
             let h0 = [0.004, 0.01, 0.02][seed as usize % 3];
             for layer in 0..8 {
+                // odd seeds: the skins reach only as far as the layers left (none in the last)
+                if seed % 2 == 1 {
+                    checker.set_layers_left(7 - layer as u32, 1.2);
+                }
                 let big = if layer == 5 { 8.0 } else { 1.0 };
                 let mut img = front.node_pos.clone();
                 let mut moving = vec![false; nn];
@@ -1380,6 +1409,33 @@ mod tests {
         // the skin lists were checked, and were not trivial
         assert!(listed > 1000, "{listed}");
         (seen, rebuilds, broad)
+    }
+
+    /// The reach of the skins: all of [`SKIN_AHEAD`] while enough layers are left, then the
+    /// sum of the growing steps left, none for the last layer.
+    #[test]
+    fn skin_reach_follows_the_layers_left() {
+        let s = wall_box_beside_farfield_box(1.3);
+        let front = Front::build(&s, &[true, false], 1e-3).unwrap();
+        let mut c = IntersectionChecker::new(&s, &[true, false], &front, 0.3);
+        assert_eq!(c.skin_ahead, SKIN_AHEAD);
+        for (left, growth, want) in [
+            (0, 1.2, 0.0),
+            (1, 1.2, 1.2),
+            (2, 1.2, 1.2 + 1.44),
+            (3, 1.0, 3.0),
+            (2, 0.5, 2.0),
+            (9, 1.0, 9.0),
+            (5, f64::NAN, 5.0),
+            (6, 1.2, 11.915904),
+        ] {
+            c.set_layers_left(left, growth);
+            assert!((c.skin_ahead - want).abs() < 1e-6, "{left} {growth}: {}", c.skin_ahead);
+        }
+        for (left, growth) in [(7, 1.2), (12, 1.0), (20, 1.2), (u32::MAX, 1.2), (3, f64::INFINITY)] {
+            c.set_layers_left(left, growth);
+            assert_eq!(c.skin_ahead, SKIN_AHEAD, "{left} {growth}");
+        }
     }
 
     /// A wall box marching out towards a non-wall box (see [`march_against_the_reference`]).

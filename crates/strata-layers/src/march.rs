@@ -286,6 +286,7 @@ pub(crate) fn march(
             let ti = Instant::now();
             timings.elements += (ti - te).as_secs_f64();
             if stops.is_empty() {
+                checker.set_layers_left(p.num_layers - m, p.growth);
                 checker.check_layer(front, &img, &moving, &mut stops);
                 timings.intersections += ti.elapsed().as_secs_f64();
             }
