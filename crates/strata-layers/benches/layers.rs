@@ -10,6 +10,10 @@
 //! asserted): ONERA M6 fine at 5, 10 and 20 layers, ONERA M6 coarse and A319 fine (122k
 //! triangles) at 20, each with its CPU time, prisms per CPU-second and nanoseconds per
 //! (wall triangle × layer built). A linear cost shows as about the same ns per triangle-layer.
+//! The first rows use the quick-test h0 of the geometry READMEs (0.05 mm on ONERA M6, 0.5 mm
+//! on the A319); the last two the h0 strata derives when none is given (1e-3 × the body size,
+//! lowered to keep the last layer below the transition on most edges): thicker layers, which
+//! cost more per cell in the intersection checks.
 
 /// On-CPU time of all threads of this process in seconds (Linux; `None` elsewhere).
 fn cpu_seconds() -> Option<f64> {
@@ -43,7 +47,8 @@ fn linearity_row(label: &str, path: &str, h0: Option<f64>, n: u32) {
             // triangle-layers actually built: one cell per face and layer
             let cells = out.mesh.num_cells();
             println!(
-                "| {label} | {tris} | {n} | {:.2} | {} | {cells} | {cpu:.2} | {dt:.2} | {:.0} | {:.0} |",
+                "| {label} | {:.4} | {tris} | {n} | {:.2} | {} | {cells} | {cpu:.2} | {dt:.2} | {:.0} | {:.0} |",
+                out.params_used.first_height,
                 out.stats.mean_layers,
                 out.stats.num_prisms,
                 out.stats.num_prisms as f64 / cpu,
@@ -57,13 +62,17 @@ fn linearity_row(label: &str, path: &str, h0: Option<f64>, n: u32) {
 fn linearity() {
     let g = support::GEOMETRY;
     let fine = format!("{g}/onera_m6/onera_m6_full_fine.stl");
-    println!("| case | wall triangles | layers | mean layers | prisms | cells | cpu s | wall s | prisms per cpu-s | cpu ns per cell (triangle-layer) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| case | h0 | wall triangles | layers | mean layers | prisms | cells | cpu s | wall s | prisms per cpu-s | cpu ns per cell (triangle-layer) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for n in [5, 10, 20] {
         linearity_row(&format!("onera_m6_fine h0 0.05 x{n}"), &fine, Some(0.05), n);
     }
     linearity_row("onera_m6_coarse h0 0.05 x20", &format!("{g}/onera_m6/onera_m6_full_coarse.stl"), Some(0.05), 20);
-    linearity_row("a319_fine default h0 x20", &format!("{g}/a319_wing_body_tail/a319_fine.stl"), None, 20);
+    let a319 = format!("{g}/a319_wing_body_tail/a319_fine.stl");
+    linearity_row("a319_fine h0 0.05 x20", &a319, Some(0.05), 20);
+    linearity_row("a319_fine h0 0.5 x20", &a319, Some(0.5), 20);
+    linearity_row("onera_m6_fine derived h0 x20", &fine, None, 20);
+    linearity_row("a319_fine derived h0 x20", &a319, None, 20);
 }
 
 fn main() {
@@ -79,6 +88,11 @@ fn main() {
         return;
     }
     let h0: f64 = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(0.05);
+    println!(
+        "{path}: h0 {h0}, {} layers, {} thread(s)",
+        args.get(2).map_or("20", |v| v.as_str()),
+        rayon::current_num_threads()
+    );
     let n: u32 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(20);
     let s = support::read_stl(&path);
     let p = strata_layers::LayerParams { first_height: Some(h0), num_layers: n, ..Default::default() };

@@ -28,8 +28,9 @@
 //! `num_layers` = `--layers`, `gap_fraction` = `--gap-fraction`, `transition_ratio`, and
 //! [`LayerTuning`]); [`LayerParams::validate`] refuses absurd values with
 //! [`LayerError::InvalidParameter`], [`LayerParams::resolve`] fills the defaults from the
-//! surface (`h0 = 1e-3 ×` the largest wall bounding-box extent); what was used is
-//! [`LayerOutput::params_used`].
+//! surface (`h0 = 1e-3 ×` the largest wall bounding-box extent, lowered so that the last
+//! layer stays below the isotropic transition on three quarters of the wall edges); what was
+//! used is [`LayerOutput::params_used`].
 //!
 //! # Guarantees (checked by the tests on every case)
 //!
