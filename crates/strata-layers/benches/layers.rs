@@ -5,6 +5,8 @@
 //! Besides wall time it prints the CPU time of the process (sum over its threads, from
 //! `/proc/self/task/*/schedstat`), which is far less sensitive to other load on the machine.
 //! `LAYERS_BENCH_NO_SUMMARY=1` skips the (slow) quality summary, e.g. for profiling.
+//! `LAYERS_BENCH_REPEAT=K` runs the case K times and also prints the median and the best CPU
+//! time (the speed of a shared machine varies from run to run; the output is the same).
 //!
 //! `LAYERS_BENCH_LINEARITY=1` instead prints the cost per wall triangle and layer (figures, not
 //! asserted): ONERA M6 fine at 5, 10 and 20 layers, ONERA M6 coarse and A319 fine (122k
@@ -88,15 +90,23 @@ fn main() {
         return;
     }
     let h0: f64 = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(0.05);
-    println!(
-        "{path}: h0 {h0}, {} layers, {} thread(s)",
-        args.get(2).map_or("20", |v| v.as_str()),
-        rayon::current_num_threads()
-    );
     let n: u32 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(20);
+    println!("{path}: h0 {h0}, {n} layers, {} thread(s)", rayon::current_num_threads());
     let s = support::read_stl(&path);
     let p = strata_layers::LayerParams { first_height: Some(h0), num_layers: n, ..Default::default() };
     let walls = vec![true; s.patches.len()];
+    // `LAYERS_BENCH_REPEAT=K`: K − 1 extra runs first, each printing its CPU time, then the
+    // median and the best over all K (the machine's speed varies from run to run)
+    let repeat: usize = std::env::var("LAYERS_BENCH_REPEAT").ok().and_then(|v| v.parse().ok()).unwrap_or(1).max(1);
+    let mut cpus = Vec::new();
+    for k in 1..repeat {
+        let c0 = cpu_seconds();
+        if let Ok(out) = strata_layers::generate_layers(&s, &walls, &p) {
+            let cpu = c0.zip(cpu_seconds()).map(|(a, b)| b - a).unwrap_or(f64::NAN);
+            println!("run {k}: cpu {cpu:.2}s, prisms per cpu-second {:.0}", out.stats.num_prisms as f64 / cpu);
+            cpus.push(cpu);
+        }
+    }
     let t = std::time::Instant::now();
     let c0 = cpu_seconds();
     match strata_layers::generate_layers(&s, &walls, &p) {
@@ -122,6 +132,18 @@ fn main() {
                 .for_each(|v| eat(v.0 as u64));
             println!("output hash {hash:016x}");
             println!("cpu {cpu:.2}s, prisms per cpu-second {:.0}", out.stats.num_prisms as f64 / cpu);
+            if !cpus.is_empty() {
+                cpus.push(cpu);
+                cpus.sort_by(f64::total_cmp);
+                let (med, best) = (cpus[cpus.len() / 2], cpus[0]);
+                let np = out.stats.num_prisms as f64;
+                println!(
+                    "over {} runs: median cpu {med:.2}s ({:.0} prisms per cpu-second), best {best:.2}s ({:.0})",
+                    cpus.len(),
+                    np / med,
+                    np / best
+                );
+            }
             let tm = &out.stats.timings;
             println!(
                 "prisms/s {:.0} (cells/s {:.0}); directions {:.2}s distances {:.2}s gaps {:.2}s elements {:.2}s intersections {:.2}s total {:.2}s",
