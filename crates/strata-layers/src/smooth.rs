@@ -38,6 +38,10 @@ pub const CONCAVE_RINGS: usize = 10;
 /// the log-α smoothing of the distances, with few and mostly dense lists, uses
 /// [`crate::distances::DENSE_STEP_WORK_DIVISOR`].
 pub const DENSE_WORK_DIVISOR: usize = 8;
+/// When more than `1 / REACH_DIVISOR` of the nodes are within reach of the sweep (see
+/// [`smooth_impl`]), every active node's row is built instead: the search for the reach then
+/// costs more than the rows it would spare (about half a row per node searched).
+pub const REACH_DIVISOR: usize = 2;
 /// A node with an incident fluid angle below this (degrees) is strongly concave.
 pub const STRONG_CONCAVE_DEG: f64 = 150.0;
 
@@ -66,6 +70,25 @@ pub struct SmoothScratch {
     /// Per node, what the last full smoothing changed: its smoothed minus its initial
     /// direction (zero where it kept the initial one); see [`reuse_smoothing`].
     corr: Vec<[f64; 3]>,
+    /// Per node, whether the iterations can reach it (its row is built); see [`RowScope`].
+    reach: Vec<bool>,
+    /// The nodes the sweep may start at, in node order (before the smoothable test).
+    seeds: Vec<u32>,
+    /// For full and for repair layers: the seed count when the last search for the reach
+    /// went beyond its cap (`None` when it did not); the search is skipped until the seeds
+    /// are halved. A cost guess only: the result does not depend on it.
+    overflow: [Option<usize>; 2],
+}
+
+/// Which nodes get their row built: the plain path builds every active node's row; the
+/// default only those the iterations can reach (same result, see [`smooth_impl`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RowScope {
+    /// The active nodes within reach of the sweep.
+    Reach,
+    /// Every active node (the plain path, for the tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    All,
 }
 
 /// Per node, packed for the update: the initial direction, the cosine of its slack, and its
@@ -186,12 +209,21 @@ pub fn smooth_directions_prepared(
     scratch: &mut SmoothScratch,
     min_dot: &[f64],
 ) {
-    smooth_impl(front, geo, t, scratch, min_dot, None);
+    smooth_impl(front, geo, t, scratch, min_dot, None, RowScope::Reach);
 }
 
 /// The smoothing, or with `repair = Some(k)` the layers between two full smoothings: the
 /// rows as for a full one, the last full smoothing's change carried over to each node
 /// (see [`reuse_smoothing`]), then `k` global iterations from there.
+///
+/// With [`RowScope::Reach`] only the rows the iterations can read are built: those of the
+/// nodes within `g` rings (through any node) of the sweep's start, `g` the number of global
+/// iterations, and of the near-concave nodes. The work list of iteration `t` (counted from 0)
+/// is made of smoothable nodes next to (or equal to) nodes changed in iteration `t − 1`, which
+/// were on its work list, so by induction it lies within `t + 1` rings of the start; after the
+/// global iterations it lies among the near-concave nodes. A node beyond reach is never read,
+/// and its row (or whether it is smoothable) decides nothing: same bits as
+/// [`RowScope::All`].
 fn smooth_impl(
     front: &mut Front,
     geo: &FrontGeometry,
@@ -199,6 +231,7 @@ fn smooth_impl(
     scratch: &mut SmoothScratch,
     min_dot: &[f64],
     repair: Option<u32>,
+    scope: RowScope,
 ) {
     let nn = front.num_nodes();
     let w = t.direction_smoothing_weight;
@@ -223,6 +256,9 @@ fn smooth_impl(
         cands,
         res,
         corr,
+        reach,
+        seeds,
+        overflow,
     } = scratch;
     let (sin_margin, sin_cap) = sin_margin_and_cap(t);
     floor.clear();
@@ -257,6 +293,85 @@ fn smooth_impl(
         }
         std::mem::swap(ring, next_ring);
     }
+    let iters = match repair {
+        Some(k) => k.min(t.direction_smoothing_iters).min(GLOBAL_ITERS),
+        None => t.direction_smoothing_iters,
+    };
+    // The near-concave iterations take a step f2 times the global one, relaxation f2·ω ≤ 1
+    // (f2 ≥ 1), and 1/f2 as many of them: an iteration moves a node f2 times as far towards
+    // its neighbours' mean, so f2 of the global steps take about one (for a slowly varying
+    // field, (1 − ωλ)^f2 ≈ 1 − f2·ωλ per mode λ of the Laplacian, the modes that dominate
+    // after the global iterations), and the fixed points (a direction parallel to its
+    // neighbours' weighted mean) are those of any step. A node's change per iteration is then
+    // about f2 times the global one: the convergence test compares `1 − cos` (quadratic in
+    // the angle) with f2²·SMOOTH_TOL.
+    let f2 = step_factor(t.near_concave_smoothing_step, w);
+    // The global iterations likewise with the step f1 (relaxation f1·ω ≤ 1) and about 1/f1 as
+    // many of them (rounded; see `LayerTuning::global_smoothing_step`).
+    let f1 = step_factor(t.global_smoothing_step, w);
+    let plain_global = iters.min(GLOBAL_ITERS);
+    let g_iters = if f1 > 1.0 { (plain_global as f64 / f1).round().max(1.0) as u32 } else { plain_global };
+    let iters =
+        if iters > GLOBAL_ITERS { g_iters + ((iters - GLOBAL_ITERS) as f64 / f2).ceil() as u32 } else { g_iters };
+    // Where the sweep may start: the active non-flat nodes and, in a repair layer, the active
+    // nodes with a change to carry (those that turn out smoothable start it). Then the nodes
+    // within reach (see above): `g_iters` rings from there, and the near-concave nodes.
+    seeds.clear();
+    for i in 0..nn {
+        if front.is_active(i)
+            && (front.node_class[i] != NodeClass::Flat
+                || (repair.is_some() && corr.get(i).is_some_and(|c| *c != [0.0; 3])))
+        {
+            seeds.push(i as u32);
+        }
+    }
+    let cap = nn / REACH_DIVISOR;
+    let last_overflow = &mut overflow[repair.is_some() as usize];
+    let mut all =
+        scope == RowScope::All || seeds.len() > cap || last_overflow.is_some_and(|s| seeds.len().saturating_mul(2) > s);
+    reach.clear();
+    if !all {
+        reach.resize(nn, false);
+        ring.clear();
+        for &i in seeds.iter() {
+            reach[i as usize] = true;
+            ring.push(i as usize);
+        }
+        let mut count = seeds.len();
+        'rings: for _ in 0..g_iters {
+            if ring.is_empty() {
+                break;
+            }
+            next_ring.clear();
+            for &i in ring.iter() {
+                for j in front.node_nbrs.row(i) {
+                    if !reach[j.idx()] {
+                        reach[j.idx()] = true;
+                        next_ring.push(j.idx());
+                    }
+                }
+                if count + next_ring.len() > cap {
+                    count += next_ring.len();
+                    break 'rings;
+                }
+            }
+            count += next_ring.len();
+            std::mem::swap(ring, next_ring);
+        }
+        if repair.is_none() {
+            for (r, &c) in reach.iter_mut().zip(near_concave.iter()) {
+                *r |= c;
+            }
+        }
+        // (the near-concave nodes are not counted: few, and most within reach anyway)
+        *last_overflow = (count > cap).then_some(seeds.len());
+        if count > cap {
+            all = true;
+            reach.clear();
+        }
+    } else if scope == RowScope::Reach && seeds.len() > cap {
+        *last_overflow = Some(seeds.len());
+    }
     // Per active node: the floor of its visibility and the cosine of its slack, and its
     // per-layer weights (0 for stopped neighbours), normalised per row: its terms
     // (neighbour, weight) with a non-zero weight, in neighbour order, or for a row of equal
@@ -265,7 +380,7 @@ fn smooth_impl(
     smoothable.resize(nn, false);
     terms.clear();
     for i in 0..nn {
-        if !front.is_active(i) {
+        if !front.is_active(i) || !(all || reach[i]) {
             continue;
         }
         let r = &mut node[i];
@@ -345,9 +460,11 @@ fn smooth_impl(
         // accepted). The sweep starts where the full one does (the non-flat nodes) and at the
         // nodes with a change to carry, accepted or not (their neighbours join as in any
         // iteration).
-        for i in 0..nn {
+        // (a node that is not a seed has no change to carry and does not start the sweep)
+        for &i in seeds.iter() {
+            let i = i as usize;
             let c = corr.get(i).copied().unwrap_or([0.0; 3]);
-            let carry = front.is_active(i) && c != [0.0; 3];
+            let carry = c != [0.0; 3];
             if carry {
                 let r0 = front.node_dir[i];
                 for g in [1.0, 0.5, 0.25] {
@@ -364,9 +481,7 @@ fn smooth_impl(
             }
         }
     } else {
-        changed_list.extend(
-            (0..nn as u32).filter(|&i| smoothable[i as usize] && front.node_class[i as usize] != NodeClass::Flat),
-        );
+        changed_list.extend(seeds.iter().copied().filter(|&i| smoothable[i as usize]));
     }
     in_work.clear();
     in_work.resize(nn, false);
@@ -383,26 +498,6 @@ fn smooth_impl(
         faces: &front.node_faces.data,
         face_normal: &geo.face_normal,
     };
-    let iters = match repair {
-        Some(k) => k.min(t.direction_smoothing_iters).min(GLOBAL_ITERS),
-        None => t.direction_smoothing_iters,
-    };
-    // The near-concave iterations take a step f2 times the global one, relaxation f2·ω ≤ 1
-    // (f2 ≥ 1), and 1/f2 as many of them: an iteration moves a node f2 times as far towards
-    // its neighbours' mean, so f2 of the global steps take about one (for a slowly varying
-    // field, (1 − ωλ)^f2 ≈ 1 − f2·ωλ per mode λ of the Laplacian, the modes that dominate
-    // after the global iterations), and the fixed points (a direction parallel to its
-    // neighbours' weighted mean) are those of any step. A node's change per iteration is then
-    // about f2 times the global one: the convergence test compares `1 − cos` (quadratic in
-    // the angle) with f2²·SMOOTH_TOL.
-    let f2 = step_factor(t.near_concave_smoothing_step, w);
-    // The global iterations likewise with the step f1 (relaxation f1·ω ≤ 1) and about 1/f1 as
-    // many of them (rounded; see `LayerTuning::global_smoothing_step`).
-    let f1 = step_factor(t.global_smoothing_step, w);
-    let plain_global = iters.min(GLOBAL_ITERS);
-    let g_iters = if f1 > 1.0 { (plain_global as f64 / f1).round().max(1.0) as u32 } else { plain_global };
-    let iters =
-        if iters > GLOBAL_ITERS { g_iters + ((iters - GLOBAL_ITERS) as f64 / f2).ceil() as u32 } else { g_iters };
     // local slices: the marks and lists are written through them without reloading the
     // vectors' pointers after every byte store
     let smoothable = &mut smoothable[..];
@@ -546,8 +641,17 @@ fn smooth_impl(
     if repair.is_some() {
         return;
     }
+    // (a node beyond reach kept its direction: its change is that minus itself, as built)
     corr.clear();
-    corr.extend((0..nn).map(|i| if front.is_active(i) { sub(front.node_dir[i], node[i].init) } else { [0.0; 3] }));
+    corr.extend((0..nn).map(|i| {
+        if !front.is_active(i) {
+            [0.0; 3]
+        } else if all || reach[i] {
+            sub(front.node_dir[i], node[i].init)
+        } else {
+            sub(front.node_dir[i], front.node_dir[i])
+        }
+    }));
 }
 
 /// Whether node i (its row `r`, its floor `fl`) may take the direction `cand` (unit): within
@@ -622,7 +726,7 @@ pub fn reuse_smoothing(
     scratch: &mut SmoothScratch,
     min_dot: &[f64],
 ) {
-    smooth_impl(front, geo, t, scratch, min_dot, Some(t.direction_smoothing_repair_iters));
+    smooth_impl(front, geo, t, scratch, min_dot, Some(t.direction_smoothing_repair_iters), RowScope::Reach);
 }
 
 /// The factor of a smoothing step `step` times the relaxation `w`, capped at relaxation 1: at
@@ -661,11 +765,16 @@ mod tests {
     /// classes and unsmoothed directions; returns the front, its geometry and the directions'
     /// `min_dot`.
     fn concave_edge_front(n: usize, t: &LayerTuning) -> (Front, FrontGeometry, Vec<f64>) {
+        concave_edge_front_seeded(n, t, 0x2545_f491_4f6c_dd1d)
+    }
+
+    /// [`concave_edge_front`] with the random moves drawn from `seed`.
+    fn concave_edge_front_seeded(n: usize, t: &LayerTuning, seed: u64) -> (Front, FrontGeometry, Vec<f64>) {
         let s = voxel_surface([2 * n, n, 2 * n], [0.0; 3], [2.0, 1.0, 2.0], move |i, _, k| !(i >= n && k >= n));
         let mut front = Front::build(&s, &[true], 1e-3).unwrap();
         let mut geo = FrontGeometry::default();
         FrontGeometry::compute(&front, &mut geo);
-        let mut rnd = crate::test_rng::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut rnd = crate::test_rng::xorshift(seed);
         let h = 0.25 / n as f64;
         for i in 0..front.num_nodes() {
             let ns = normals(&front, &geo, i);
@@ -853,5 +962,92 @@ mod tests {
             diff < 0.25 * fresh_max && mean < 0.2 * fresh_mean,
             "reused {diff}° (mean {mean}°) from a full smoothing; fresh {fresh_max}° (mean {fresh_mean}°)"
         );
+    }
+
+    /// The layer loop's classes and unsmoothed directions of `front`'s active nodes, a node
+    /// without a visible direction stopped; returns the directions' `min_dot` (0 at stopped
+    /// nodes).
+    fn fresh_directions_stopping(front: &mut Front, geo: &mut FrontGeometry, t: &LayerTuning) -> Vec<f64> {
+        FrontGeometry::compute_for_layer(front, geo, t.flat_angle_deg);
+        let mut md = vec![0.0; front.num_nodes()];
+        for i in 0..front.num_nodes() {
+            if !front.is_active(i) {
+                continue;
+            }
+            let ns = normals(front, geo, i);
+            let class = classify_with_flat(geo.flat[i], geo.beta[i], geo.phi_min[i], geo.phi_max[i], t);
+            front.node_class[i] = class;
+            match marching_direction(&ns, class, geo.flat[i], t) {
+                Some((d, _)) => {
+                    front.node_dir[i] = d;
+                    md[i] = min_dot(d, &ns);
+                }
+                None => front.stop(i, crate::front::StopReason::NoVisibleDirection),
+            }
+        }
+        md
+    }
+
+    /// The bits of a direction field.
+    fn bits(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
+        v.iter().map(|d| d.map(f64::to_bits)).collect()
+    }
+
+    /// Building only the rows within reach of the sweep ([`RowScope::Reach`]) gives the same
+    /// bits as building every active node's row (the plain path): the directions and the
+    /// carried change of a full smoothing, then, one layer later, of a repair layer, on random
+    /// concave-edge fronts (random sizes and in-plane moves, random stopped nodes) with random
+    /// iteration counts and steps; and it does skip nodes on many of them.
+    #[test]
+    fn rows_within_reach_give_the_plain_paths_bits() {
+        let base = LayerTuning::default();
+        let mut rnd = crate::test_rng::xorshift(0x9e37_79b9_7f4a_7c15);
+        let pick = |r: f64, xs: &[u32]| xs[((r * xs.len() as f64) as usize).min(xs.len() - 1)];
+        let (mut skipped_full, mut skipped_repair) = (0, 0);
+        let cases = 60;
+        for case in 0..cases {
+            let n = 3 + (rnd() * 37.0) as usize;
+            let t = LayerTuning {
+                direction_smoothing_iters: pick(rnd(), &[1, 3, GLOBAL_ITERS, 30, base.direction_smoothing_iters]),
+                direction_smoothing_repair_iters: pick(rnd(), &[0, 1, 2, 3, 5]),
+                global_smoothing_step: if rnd() < 0.3 { 1.6 } else { 1.0 },
+                near_concave_smoothing_step: if rnd() < 0.3 { 1.0 } else { base.near_concave_smoothing_step },
+                ..base.clone()
+            };
+            let seed = 0x2545_f491_4f6c_dd1d ^ (case as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            let (mut front, mut geo, mut md) = concave_edge_front_seeded(n, &t, seed);
+            let p_stop = 0.1 * rnd();
+            for i in 0..front.num_nodes() {
+                if rnd() < p_stop {
+                    front.stop(i, crate::front::StopReason::Limited);
+                }
+            }
+            let (mut sr, mut sa) = (SmoothScratch::default(), SmoothScratch::default());
+            let mut fa = front.clone();
+            smooth_impl(&mut front, &geo, &t, &mut sr, &md, None, RowScope::Reach);
+            smooth_impl(&mut fa, &geo, &t, &mut sa, &md, None, RowScope::All);
+            assert_eq!(bits(&front.node_dir), bits(&fa.node_dir), "case {case}: full smoothing");
+            assert_eq!(bits(&sr.corr), bits(&sa.corr), "case {case}: carried change");
+            let skips = |s: &SmoothScratch, f: &Front| {
+                !s.reach.is_empty() && (0..f.num_nodes()).any(|i| f.is_active(i) && !s.reach[i])
+            };
+            skipped_full += skips(&sr, &front) as usize;
+            // one layer later, a few more nodes stopped
+            let h = 0.3 / n as f64;
+            for i in 0..front.num_nodes() {
+                front.node_pos[i] = add(front.node_pos[i], scale(front.node_dir[i], h));
+                if rnd() < 0.5 * p_stop {
+                    front.stop(i, crate::front::StopReason::Limited);
+                }
+            }
+            md = fresh_directions_stopping(&mut front, &mut geo, &t);
+            let mut fa = front.clone();
+            let k = Some(t.direction_smoothing_repair_iters);
+            smooth_impl(&mut front, &geo, &t, &mut sr, &md, k, RowScope::Reach);
+            smooth_impl(&mut fa, &geo, &t, &mut sa, &md, k, RowScope::All);
+            assert_eq!(bits(&front.node_dir), bits(&fa.node_dir), "case {case}: repair layer");
+            skipped_repair += skips(&sr, &front) as usize;
+        }
+        assert!(skipped_full >= cases / 4 && skipped_repair >= cases / 4, "{skipped_full} {skipped_repair}");
     }
 }
