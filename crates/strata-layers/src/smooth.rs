@@ -121,7 +121,7 @@ impl Rows<'_> {
     /// Whether node i may take the direction `cand` (unit): visible with the floor.
     #[inline(always)]
     fn accepts(&self, i: usize, r: &NodeRow, cand: [f64; 3]) -> bool {
-        accepts_with(r, self.floor[i], self.face_off, self.faces, self.face_normal, i, cand)
+        accepts_with(r, self.floor, self.face_off, self.faces, self.face_normal, i, cand)
     }
 
     /// `acc` plus node i's row applied to the iterate (its neighbours' directions times their
@@ -470,7 +470,7 @@ fn smooth_impl(
                 for g in [1.0, 0.5, 0.25] {
                     let Some(cand) = normalize(add(r0, scale(c, g))) else { break };
                     let (fo, fd) = (&front.node_faces.offsets, &front.node_faces.data);
-                    if accepts_with(&node[i], floor[i], fo, fd, &geo.face_normal, i, cand) {
+                    if accepts_with(&node[i], floor, fo, fd, &geo.face_normal, i, cand) {
                         front.node_dir[i] = cand;
                         break;
                     }
@@ -625,16 +625,17 @@ fn smooth_impl(
         cur += 1;
         changed_list.clear();
         let dirs = &mut front.node_dir[..];
-        let mut done = true;
         for (&i, &(d, ch)) in work.iter().zip(res.iter()) {
             dirs[i as usize] = d;
             if ch > tol {
                 changed_list.push(i);
                 stamp[i as usize] = cur;
             }
-            done &= ch <= tol;
         }
-        if done {
+        // Done when no node changed by more than the tolerance: a change is never NaN (an
+        // update that finds a direction had a finite iterate, a kept one reports 0), so
+        // "no change above tol" is "every change at most tol".
+        if changed_list.is_empty() {
             break;
         }
     }
@@ -654,22 +655,23 @@ fn smooth_impl(
     }));
 }
 
-/// Whether node i (its row `r`, its floor `fl`) may take the direction `cand` (unit): within
-/// the slack of its initial direction, or visible with the floor from each of its faces.
+/// Whether node i (its row `r`, its floor `floor[i]`) may take the direction `cand` (unit):
+/// within the slack of its initial direction, or visible with the floor from each of its
+/// faces (the floor is read only then: most candidates pass the slack test).
 #[inline(always)]
 fn accepts_with(
     r: &NodeRow,
-    fl: f64,
+    floor: &[f64],
     face_off: &[u32],
     faces: &[u32],
     face_normal: &[[f64; 3]],
     i: usize,
     cand: [f64; 3],
 ) -> bool {
-    dot(cand, r.init) >= r.cos_slack
-        || faces[face_off[i] as usize..face_off[i + 1] as usize]
-            .iter()
-            .all(|&f| dot(cand, face_normal[f as usize]) >= fl)
+    dot(cand, r.init) >= r.cos_slack || {
+        let fl = floor[i];
+        faces[face_off[i] as usize..face_off[i + 1] as usize].iter().all(|&f| dot(cand, face_normal[f as usize]) >= fl)
+    }
 }
 
 /// The sines of the smoothing's visibility margin and of its tilt cap: smoothing may tilt a
