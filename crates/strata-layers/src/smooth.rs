@@ -261,10 +261,15 @@ fn smooth_impl(
         overflow,
     } = scratch;
     let (sin_margin, sin_cap) = sin_margin_and_cap(t);
-    floor.clear();
-    floor.resize(nn, sin_margin);
-    node.clear();
-    node.resize(nn, NodeRow::default());
+    // Only the rows built below are ever read (the work lists' nodes, the seeds, the change
+    // of reached nodes), and a build sets every field: the arrays keep the last layer's
+    // values elsewhere instead of being refilled.
+    if floor.len() != nn || node.len() != nn {
+        floor.clear();
+        floor.resize(nn, sin_margin);
+        node.clear();
+        node.resize(nn, NodeRow::default());
+    }
     // After GLOBAL_ITERS iterations only the nodes within CONCAVE_RINGS rings of a strongly
     // concave edge go on: that is where the long fan pays off; elsewhere (including the mildly
     // concave diagonals of triangulated convex surfaces) extra iterations only cost time.
@@ -385,7 +390,7 @@ fn smooth_impl(
         }
         let r = &mut node[i];
         r.init = front.node_dir[i];
-        r.cos_slack = 2.0;
+        r.uniform = 0.0;
         (floor[i], r.cos_slack) = floor_and_slack(min_dot[i], sin_margin, sin_cap);
         let nbrs = front.node_nbrs.row(i);
         let pi = front.node_pos[i];
