@@ -55,6 +55,42 @@ struct NormalBuckets {
     /// Per tree, its root box: the first test of each search, made here before the search
     /// sets up its stack (most cones of a curved body lie far from most nodes).
     roots: Vec<Aabb>,
+    /// Per tree, per tree node (as [`strata_spatial::Bvh::node_values`] numbers them), the box
+    /// of its faces' normals: [`NormalBuckets::closest_opposing`] does not enter a subtree
+    /// whose every face is certainly not opposing (most of a cone's faces near a node, which
+    /// never shrink the search radius).
+    node_normals: Vec<Vec<NormalBox>>,
+}
+
+/// The componentwise range of a set of unit normals.
+#[derive(Clone, Copy, Debug)]
+struct NormalBox {
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl NormalBox {
+    fn of(n: [f64; 3]) -> Self {
+        Self { lo: n, hi: n }
+    }
+
+    fn union(self, o: Self) -> Self {
+        Self {
+            lo: std::array::from_fn(|k| self.lo[k].min(o.lo[k])),
+            hi: std::array::from_fn(|k| self.hi[k].max(o.hi[k])),
+        }
+    }
+
+    /// For a finite `d`, at most the computed `dot(d, n)` of every normal `n` of the set, with
+    /// no margin: the same three products and two sums in the same order as `dot`, each
+    /// product replaced by the smaller of its values at the range's ends, which is at most the
+    /// product's value at `n` (rounding is monotone, so each computed term, and then each
+    /// computed sum, is at most the one of `dot(d, n)`).
+    #[inline]
+    fn min_dot(&self, d: &[f64; 3]) -> f64 {
+        let m = |k: usize| (d[k] * self.lo[k]).min(d[k] * self.hi[k]);
+        m(0) + m(1) + m(2)
+    }
 }
 
 /// Margin (on a cosine) of [`ConeTest`]'s shortcut: far above the rounding of `acos`, `cos`
@@ -164,26 +200,41 @@ impl NormalBuckets {
         let tests = trees.iter().map(|t| (ConeTest::new(t.3, FACING_LIMIT), ConeTest::new(t.3, opposing))).collect();
         // a tree of a non-empty bucket has a root
         let roots = trees.iter().map(|t| t.0.bvh().root_aabb().unwrap_or(Aabb::EMPTY)).collect();
-        Self { trees, tests, roots }
+        let node_normals = trees
+            .iter()
+            .map(|(tree, ids, _, _)| {
+                tree.bvh().node_values(|t| NormalBox::of(normals[ids[t as usize] as usize]), NormalBox::union)
+            })
+            .collect();
+        Self { trees, tests, roots, node_normals }
     }
 
     /// True when a face outside `ring` that faces one of the rays (`d·n < 0` for some `d` in
     /// `dirs`) has a box overlapping `q`. With `q` the box of the rays' segments, `false`
     /// means no ray can hit anything: a hit face contains a point of a segment, so its box
     /// meets `q`. Cones whose every normal has `d·n > 0` for every `d` are skipped.
-    fn any_facing(&self, q: &Aabb, ring: &[u32], dirs: &[[f64; 3]], normals: &[[f64; 3]]) -> bool {
+    /// The search stops at the first face found. (Skipping subtrees by their normal boxes, as
+    /// [`NormalBuckets::closest_opposing`] does, costs more here than it saves: the boxes of
+    /// the rays are small and the test runs over every ray direction.)
+    fn any_facing(
+        &self,
+        q: &Aabb,
+        ring: &[u32],
+        dirs: &[[f64; 3]],
+        normals: &[[f64; 3]],
+        stack: &mut Vec<u32>,
+    ) -> bool {
         // `acos(d·c) + rho < FACING_LIMIT` for every d: no face of the cone faces a ray
         for (((tree, ids, c, _), (test, _)), root) in self.trees.iter().zip(&self.tests).zip(&self.roots) {
             // the query's own root test, then the cone test
             if !root.overlaps(q) || dirs.iter().all(|d| test.holds(dot(*d, *c))) {
                 continue;
             }
-            let mut found = false;
-            tree.query_aabb(q, |t| {
+            let facing = |t: u32| {
                 let g = ids[t as usize];
-                found = found || (!ring.contains(&g) && dirs.iter().any(|d| dot(*d, normals[g as usize]) < 0.0));
-            });
-            if found {
+                !ring.contains(&g) && dirs.iter().any(|d| dot(*d, normals[g as usize]) < 0.0)
+            };
+            if tree.bvh().any_in_aabb(q, stack, facing) {
                 return true;
             }
         }
@@ -223,6 +274,9 @@ impl NormalBuckets {
 
     /// The nearest face within `radius` of `x` that is not in `ring` and opposes `d`
     /// (`d·n ≤ −OPPOSING_COS`), as [`TriBvh::closest_point`] over all faces would find it.
+    /// Inside a cone the search skips the subtrees whose normal box gives `d·n > −OPPOSING_COS`
+    /// for all their faces ([`NormalBox::min_dot`], exact): they hold only faces the search
+    /// ignores, so it finds the same face ([`TriBvh::closest_point_pruned`]).
     fn closest_opposing(
         &self,
         x: &[f64; 3],
@@ -230,13 +284,18 @@ impl NormalBuckets {
         radius: f64,
         ring: &[u32],
         normals: &[[f64; 3]],
+        stack: &mut Vec<(u32, f64)>,
     ) -> Option<strata_spatial::Closest> {
         // a cone whose every normal n has angle(n, d) < acos(−OPPOSING_COS) − margin holds no
         // opposing face (d·n > −OPPOSING_COS with room for rounding): `acos(d·c) + rho <
         // opposing_limit()`
         let mut best: Option<(f64, u32, [f64; 3])> = None;
         let pad_abs = RADIUS_PAD * (x[0].abs().max(x[1].abs()).max(x[2].abs()) + radius);
-        for (((tree, ids, c, _), (_, test)), root) in self.trees.iter().zip(&self.tests).zip(&self.roots) {
+        // `min_dot` bounds the computed `d·n` only for a finite `d`
+        let prune = d.iter().all(|c| c.is_finite());
+        for ((((tree, ids, c, _), (_, test)), root), boxes) in
+            self.trees.iter().zip(&self.tests).zip(&self.roots).zip(&self.node_normals)
+        {
             // the search's own root test (`traverse_nearest` starts at the root when its
             // squared distance is at most radius²), then the cone test
             // A face farther than the best one so far cannot win: the radius shrinks to it,
@@ -250,11 +309,19 @@ impl NormalBuckets {
             if !reached || test.holds(dot(*d, *c)) {
                 continue;
             }
-            let opposing = |t: u32| {
+            let ignored = |t: u32| {
                 let g = ids[t as usize];
-                ring.contains(&g) || dot(*d, normals[g as usize]) > -OPPOSING_COS
+                dot(*d, normals[g as usize]) > -OPPOSING_COS || ring.contains(&g)
             };
-            if let Some(h) = tree.closest_point(x, r, opposing) {
+            // enter unless every face below certainly has d·n > −OPPOSING_COS (`min_dot` is
+            // finite here: `d` is finite and the normals are unit or zero)
+            let enter = |node: u32| boxes[node as usize].min_dot(d) <= -OPPOSING_COS;
+            let hit = if prune {
+                tree.closest_point_pruned(x, r, stack, enter, ignored)
+            } else {
+                tree.closest_point(x, r, ignored)
+            };
+            if let Some(h) = hit {
                 let g = ids[h.tri as usize];
                 let v = sub(h.point, *x);
                 let d2 = dot(v, v);
@@ -270,6 +337,10 @@ impl NormalBuckets {
         best.map(|(d2, tri, point)| strata_spatial::Closest { tri, point, dist: d2.sqrt() })
     }
 }
+
+/// Per worker of [`apply_gap_rule`]: a node's ray directions and the work stacks of the
+/// nearest-opposing search and of [`NormalBuckets::any_facing`].
+type Scratch = (Vec<[f64; 3]>, Vec<(u32, f64)>, Vec<u32>);
 
 /// Lowers `front.node_h0` where a gap is found, with the gaps measured to the triangles
 /// `tris` over `points` (the committed front and the boundary). Returns the number of nodes
@@ -306,7 +377,7 @@ pub fn apply_gap_rule(
     let buckets = NormalBuckets::new(points, tris, &normals);
     // Per node the gap distance d_G (a pure function of the committed front), in parallel;
     // the results are applied in node order, so any thread count gives the same bits.
-    let gap_of = |dirs: &mut Vec<[f64; 3]>, i: usize| -> f64 {
+    let gap_of = |(dirs, nearest_stack, box_stack): &mut Scratch, i: usize| -> f64 {
         if !front.is_active(i) {
             return f64::INFINITY;
         }
@@ -333,7 +404,7 @@ pub fn apply_gap_rule(
             q.grow(&[x[0] + len * d[0], x[1] + len * d[1], x[2] + len * d[2]]);
         }
         let q = q.inflated(1e-9 * len);
-        let rays_may_hit = buckets.any_facing(&q, ring, dirs, &normals);
+        let rays_may_hit = buckets.any_facing(&q, ring, dirs, &normals, box_stack);
         for d in dirs.iter().filter(|_| rays_may_hit) {
             if let Some(t) = buckets.first_hit_t(&x, d, len, ring, &normals) {
                 if t > 1e-9 * len {
@@ -349,7 +420,7 @@ pub fn apply_gap_rule(
         // farther than the gap already found cannot lower it: the search radius is cut there.
         let d = front.node_dir[i];
         let radius = len.min(GAP_SEARCH_SPACINGS * s).min(d_g);
-        if let Some(c) = buckets.closest_opposing(&x, &d, radius, ring, &normals) {
+        if let Some(c) = buckets.closest_opposing(&x, &d, radius, ring, &normals, nearest_stack) {
             let v = sub(c.point, x);
             if let Some(u) = normalize(v) {
                 let rate = dot(sub(d, normals[c.tri as usize]), u);
@@ -360,8 +431,11 @@ pub fn apply_gap_rule(
         }
         d_g
     };
-    let gaps: Vec<f64> =
-        (0..nn).into_par_iter().with_min_len(256).map_init(|| Vec::with_capacity(16), gap_of).collect();
+    let gaps: Vec<f64> = (0..nn)
+        .into_par_iter()
+        .with_min_len(256)
+        .map_init(|| (Vec::with_capacity(16), Vec::with_capacity(64), Vec::with_capacity(64)), gap_of)
+        .collect();
     let mut lowered = 0;
     for i in 0..nn {
         if !front.is_active(i) {
@@ -435,22 +509,9 @@ mod tests {
     /// directions and radii.
     #[test]
     fn normal_buckets_match_the_plain_search() {
-        let mut s = icosphere(3);
-        let mut b = box_surface([1.3, -0.5, -0.5], [2.3, 0.5, 0.5], 6);
-        for p in &mut b.points {
-            p[1] += 0.05;
-        }
-        s.append(&b);
-        let pts = s.points.clone();
-        let tris: Vec<[u32; 3]> = s.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect();
+        let (pts, tris) = test_surface();
         let tree = TriBvh::new(&pts, &tris).unwrap();
-        let normals: Vec<[f64; 3]> = tris
-            .iter()
-            .map(|t| {
-                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
-                normalize(cross(sub(b, a), sub(c, a))).unwrap_or([0.0; 3])
-            })
-            .collect();
+        let normals = face_normals(&pts, &tris);
         let buckets = NormalBuckets::new(&pts, &tris, &normals);
         let (mut found, mut hits) = (0, 0);
         for (k, x) in pts.iter().enumerate().step_by(3) {
@@ -459,7 +520,7 @@ mod tests {
             for radius in [0.1, 0.5, 3.0] {
                 let plain =
                     tree.closest_point(x, radius, |t| ring.contains(&t) || dot(d, normals[t as usize]) > -OPPOSING_COS);
-                let split = buckets.closest_opposing(x, &d, radius, &ring, &normals);
+                let split = buckets.closest_opposing(x, &d, radius, &ring, &normals, &mut Vec::new());
                 match (plain, split) {
                     (None, None) => {}
                     (Some(a), Some(b)) => {
@@ -479,5 +540,110 @@ mod tests {
             }
         }
         assert!(found > 50 && hits > 50, "{found} {hits}");
+    }
+
+    /// The bucketed surfaces of the tests: an icosphere and a box beside it.
+    fn test_surface() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let mut s = icosphere(3);
+        let mut b = box_surface([1.3, -0.5, -0.5], [2.3, 0.5, 0.5], 6);
+        for p in &mut b.points {
+            p[1] += 0.05;
+        }
+        s.append(&b);
+        let tris = s.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect();
+        (s.points, tris)
+    }
+
+    /// The unit normals as [`apply_gap_rule`] computes them.
+    fn face_normals(pts: &[[f64; 3]], tris: &[[u32; 3]]) -> Vec<[f64; 3]> {
+        tris.iter()
+            .map(|t| {
+                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+                normalize(cross(sub(b, a), sub(c, a))).unwrap_or([0.0; 3])
+            })
+            .collect()
+    }
+
+    /// [`NormalBox::min_dot`] is at most the computed `dot(d, n)` of every normal of the box,
+    /// for random boxes of random unit normals and random directions (also the corner cases:
+    /// a normal at a corner of its box, a box of one normal).
+    #[test]
+    fn min_dot_bounds_every_dot() {
+        let mut rnd = crate::test_rng::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut unit = || loop {
+            if let Some(u) = normalize([2.0 * rnd() - 1.0, 2.0 * rnd() - 1.0, 2.0 * rnd() - 1.0]) {
+                break u;
+            }
+        };
+        let mut tight = 0;
+        for k in 0..4000 {
+            let ns: Vec<[f64; 3]> = (0..1 + k % 5).map(|_| unit()).collect();
+            let b = ns[1..].iter().fold(NormalBox::of(ns[0]), |b, &n| b.union(NormalBox::of(n)));
+            for _ in 0..20 {
+                let d = unit();
+                let m = b.min_dot(&d);
+                for n in &ns {
+                    assert!(m <= dot(d, *n), "{m} {d:?} {n:?}");
+                }
+                tight += ns.iter().any(|n| m == dot(d, *n)) as usize;
+            }
+        }
+        assert!(tight > 10_000, "{tight}");
+    }
+
+    /// The normal-pruned nearest-opposing search and the stopping `any_facing` give the
+    /// answers of the plain searches over the whole tree (the face bit for bit), for random
+    /// points near and between the surfaces, random directions (also NaN ones, which take the
+    /// unpruned path), random rings and radii.
+    #[test]
+    fn pruned_searches_match_the_plain_ones() {
+        let (pts, tris) = test_surface();
+        let normals = face_normals(&pts, &tris);
+        let tree = TriBvh::new(&pts, &tris).unwrap();
+        let buckets = NormalBuckets::new(&pts, &tris, &normals);
+        let mut rnd = crate::test_rng::xorshift(0x9e37_79b9_7f4a_7c15);
+        let (mut stack, mut box_stack) = (Vec::new(), Vec::new());
+        let (mut found, mut facing, mut not_facing) = (0, 0, 0);
+        for k in 0..3000 {
+            let x = [3.0 * rnd() - 1.0, 2.0 * rnd() - 1.0, 2.0 * rnd() - 1.0];
+            // (an infinite direction is left out: the cone tests, older than the pruning, do
+            // not follow the plain search's `inf·0 = NaN` there)
+            let d = match k % 50 {
+                0 => [f64::NAN, 0.0, 1.0],
+                _ => normalize([2.0 * rnd() - 1.0, 2.0 * rnd() - 1.0, 2.0 * rnd() - 1.0]).unwrap_or([0.0, 0.0, 1.0]),
+            };
+            let ring: Vec<u32> = (0..k % 7).map(|_| (rnd() * tris.len() as f64) as u32).collect();
+            let radius = [0.02, 0.1, 0.4, 1.5, 4.0][k % 5];
+            let plain =
+                tree.closest_point(&x, radius, |t| ring.contains(&t) || dot(d, normals[t as usize]) > -OPPOSING_COS);
+            let split = buckets.closest_opposing(&x, &d, radius, &ring, &normals, &mut stack);
+            match (plain, split) {
+                (None, None) => {}
+                (Some(a), Some(b)) => {
+                    assert_eq!((a.tri, a.point, a.dist.to_bits()), (b.tri, b.point, b.dist.to_bits()), "case {k}");
+                    found += 1;
+                }
+                (a, b) => panic!("case {k}: {a:?} vs {b:?}"),
+            }
+            // any_facing: the rays of `d` and two perturbed directions, `radius` long
+            let dirs: Vec<[f64; 3]> = (0..3)
+                .map(|j| if j == 0 { d } else { normalize(add(d, [0.3 * rnd(), -0.3 * rnd(), 0.2])).unwrap_or(d) })
+                .collect();
+            let mut q = Aabb::from_points(&[x]);
+            for e in &dirs {
+                q.grow(&add(x, e.map(|c| radius * c)));
+            }
+            let want = (0..tris.len() as u32).any(|t| {
+                let bb = Aabb::from_points(&tris[t as usize].map(|v| pts[v as usize]));
+                bb.overlaps(&q) && !ring.contains(&t) && dirs.iter().any(|e| dot(*e, normals[t as usize]) < 0.0)
+            });
+            assert_eq!(buckets.any_facing(&q, &ring, &dirs, &normals, &mut box_stack), want, "case {k}");
+            if want {
+                facing += 1;
+            } else {
+                not_facing += 1;
+            }
+        }
+        assert!(found > 500 && facing > 300 && not_facing > 300, "{found} {facing} {not_facing}");
     }
 }

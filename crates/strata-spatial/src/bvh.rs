@@ -505,6 +505,36 @@ impl Bvh {
         }
     }
 
+    /// True when `f(id)` holds for some primitive whose box overlaps the closed box `q` (one
+    /// of those [`Bvh::query_aabb`] visits, in the same order); the search stops at the first
+    /// one. `stack` is the work stack, cleared first (a caller making many queries keeps one
+    /// and saves its allocation).
+    pub fn any_in_aabb(&self, q: &Aabb, stack: &mut Vec<u32>, mut f: impl FnMut(u32) -> bool) -> bool {
+        stack.clear();
+        if self.nodes.is_empty() {
+            return false;
+        }
+        stack.push(0);
+        while let Some(ni) = stack.pop() {
+            let n = &self.nodes[ni as usize];
+            if !n.bb.overlaps(q) {
+                continue;
+            }
+            if n.is_leaf() {
+                let s = n.first as usize;
+                for k in s..s + n.count as usize {
+                    if self.prim_box[k].overlaps(q) && f(self.prim[k]) {
+                        return true;
+                    }
+                }
+            } else {
+                stack.push(n.first + 1);
+                stack.push(n.first);
+            }
+        }
+        false
+    }
+
     /// Calls `f(i, j)` once for every unordered pair of distinct primitives whose boxes come
     /// within `margin` of each other ([`Aabb::overlaps_within`]); `margin = 0` is
     /// [`Bvh::for_each_overlapping_pair`]. A negative or NaN margin visits nothing.
@@ -832,6 +862,104 @@ impl Bvh {
                 }
                 if dnear <= best {
                     stack.push((near, dnear));
+                }
+            }
+        }
+    }
+
+    /// Per node (in the order of the node array, the root first), a value folded bottom-up: a
+    /// leaf's is `merge` over `leaf(id)` of its primitives (in slot order), an interior node's
+    /// `merge(left, right)` of its children's. Node indices are the ones that
+    /// [`Bvh::traverse_nearest_pruned`] passes to its `enter`, so per-node bounds (e.g. of the
+    /// primitives' normals) can prune whole subtrees there. Empty for an empty tree.
+    pub fn node_values<T: Copy>(&self, mut leaf: impl FnMut(u32) -> T, mut merge: impl FnMut(T, T) -> T) -> Vec<T> {
+        let n = self.nodes.len();
+        // filled from the last node to the root: children have larger indices than their parent
+        let mut rev: Vec<T> = Vec::with_capacity(n);
+        for i in (0..n).rev() {
+            let node = &self.nodes[i];
+            let v = if node.is_leaf() {
+                let s = node.first as usize;
+                let ids = &self.prim[s..s + node.count as usize];
+                let mut v = leaf(ids[0]);
+                for &id in &ids[1..] {
+                    v = merge(v, leaf(id));
+                }
+                v
+            } else {
+                let c = node.first as usize;
+                merge(rev[n - 1 - c], rev[n - 2 - c])
+            };
+            rev.push(v);
+        }
+        rev.reverse();
+        rev
+    }
+
+    /// [`Bvh::traverse_nearest`] that enters a node (the root included) only when `enter(node)`
+    /// holds (`enter` is asked about both children of every interior node visited, also those
+    /// too far away; it should be cheap and pure), with `node` indexed as in [`Bvh::node_values`]. When `enter` is false only for
+    /// subtrees whose every primitive `f` skips (returns `None` for) without side effects, `f`
+    /// sees exactly the calls, in the same order and with the same `best_d2`, that it would
+    /// see in [`Bvh::traverse_nearest`] for the primitives it does not skip: the skipped
+    /// primitives never lower the best distance, and dropping whole subtrees from the
+    /// depth-first order keeps the order of the rest. `stack` is the traversal's work stack,
+    /// cleared first (a caller making many queries keeps one and saves its allocation).
+    pub fn traverse_nearest_pruned(
+        &self,
+        p: &[f64; 3],
+        max_dist: f64,
+        stack: &mut Vec<(u32, f64)>,
+        mut enter: impl FnMut(u32) -> bool,
+        mut f: impl FnMut(u32, f64) -> Option<f64>,
+    ) {
+        stack.clear();
+        if self.nodes.is_empty() || max_dist.is_nan() || max_dist < 0.0 || p.iter().any(|x| !x.is_finite()) {
+            return;
+        }
+        let mut best = max_dist * max_dist;
+        if !enter(0) {
+            return;
+        }
+        let d0 = self.nodes[0].bb.distance_squared(p);
+        if d0 <= best {
+            stack.push((0, d0));
+        }
+        while let Some((ni, dn)) = stack.pop() {
+            if dn > best {
+                continue;
+            }
+            let n = &self.nodes[ni as usize];
+            if n.is_leaf() {
+                let s = n.first as usize;
+                for k in s..s + n.count as usize {
+                    if self.prim_box[k].distance_squared(p) <= best {
+                        if let Some(d2) = f(self.prim[k], best) {
+                            best = best.min(d2);
+                        }
+                    }
+                }
+            } else {
+                // a child that is not entered needs no distance; with both entered, the
+                // nearer is visited first as in `traverse_nearest`
+                let (l, r) = (n.first, n.first + 1);
+                let (el, er) = (enter(l), enter(r));
+                if el && er {
+                    let dl = self.nodes[l as usize].bb.distance_squared(p);
+                    let dr = self.nodes[r as usize].bb.distance_squared(p);
+                    let (near, dnear, far, dfar) = if dl <= dr { (l, dl, r, dr) } else { (r, dr, l, dl) };
+                    if dfar <= best {
+                        stack.push((far, dfar));
+                    }
+                    if dnear <= best {
+                        stack.push((near, dnear));
+                    }
+                } else if el || er {
+                    let c = if el { l } else { r };
+                    let dc = self.nodes[c as usize].bb.distance_squared(p);
+                    if dc <= best {
+                        stack.push((c, dc));
+                    }
                 }
             }
         }

@@ -253,4 +253,41 @@ impl TriBvh {
         });
         best.map(|(d2, tri, point)| Closest { tri, point, dist: d2.sqrt() })
     }
+
+    /// [`TriBvh::closest_point`] that enters a tree node only when `enter(node)` holds (nodes
+    /// indexed as in [`Bvh::node_values`](crate::Bvh::node_values) of [`TriBvh::bvh`]), with
+    /// `stack` the traversal's reusable work stack. When
+    /// `enter` is false only for subtrees whose every triangle `ignore` skips, the answer is
+    /// exactly that of [`TriBvh::closest_point`] (see
+    /// [`Bvh::traverse_nearest_pruned`](crate::Bvh::traverse_nearest_pruned)).
+    pub fn closest_point_pruned(
+        &self,
+        p: &[f64; 3],
+        max_dist: f64,
+        stack: &mut Vec<(u32, f64)>,
+        enter: impl FnMut(u32) -> bool,
+        mut ignore: impl FnMut(u32) -> bool,
+    ) -> Option<Closest> {
+        if !finite3(p) {
+            return None;
+        }
+        let mut best: Option<(f64, u32, [f64; 3])> = None;
+        self.bvh.traverse_nearest_pruned(p, max_dist, stack, enter, |i, _| {
+            if ignore(i) {
+                return None;
+            }
+            let q = closest_point_on_triangle(p, &self.tri_unchecked(i));
+            let d = sub(&q, p);
+            let d2 = dot(&d, &d);
+            let better = match best {
+                None => d2 <= max_dist * max_dist,
+                Some((bd, bi, _)) => d2 < bd || (d2 == bd && i < bi),
+            };
+            if better {
+                best = Some((d2, i, q));
+            }
+            Some(d2)
+        });
+        best.map(|(d2, tri, point)| Closest { tri, point, dist: d2.sqrt() })
+    }
 }

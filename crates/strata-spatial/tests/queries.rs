@@ -432,3 +432,54 @@ fn partial_refit_matches_the_full_refit() {
         }
     }
 }
+
+/// `node_values` folds bottom-up (the root's count is the number of primitives, each
+/// interior node's the sum of its children's); `closest_point_pruned`, pruning the subtrees
+/// whose every triangle is ignored (known through `node_values`), gives the answer of
+/// `closest_point` bit for bit; `any_in_aabb` gives the answer of asking about every
+/// primitive `query_aabb` visits.
+#[test]
+fn pruned_nearest_and_stopping_box_query_match_the_plain_ones() {
+    let mut rng = Rng(31);
+    for m in [BuildMethod::Sah, BuildMethod::Morton, BuildMethod::Hlbvh] {
+        let (pts, tris) = random_soup(&mut rng, 1200, 0.03);
+        let tb = TriBvh::with_method(&pts, &tris, m).unwrap();
+        let counts = tb.bvh().node_values(|_| 1usize, |a, b| a + b);
+        assert_eq!(counts.len(), tb.bvh().num_nodes());
+        assert_eq!(counts[0], tris.len());
+        // a triangle counts when its id is in a random class: pruned subtrees hold none
+        let (mut stack, mut box_stack) = (Vec::new(), Vec::new());
+        let (mut pruned, mut found, mut any) = (0, 0, 0);
+        for k in 0..400u32 {
+            let modulus = 2 + k % 40;
+            let keep = |t: u32| t % modulus == k % modulus;
+            let has = tb.bvh().node_values(keep, |a, b| a || b);
+            let p = [rng.range(-0.1, 1.1), rng.range(-0.1, 1.1), rng.range(-0.1, 1.1)];
+            let r = [0.05, 0.2, 10.0][k as usize % 3];
+            let plain = tb.closest_point(&p, r, |t| !keep(t));
+            let mut entered = 0;
+            let fast = tb.closest_point_pruned(
+                &p,
+                r,
+                &mut stack,
+                |n| {
+                    entered += 1;
+                    has[n as usize]
+                },
+                |t| !keep(t),
+            );
+            assert_eq!(
+                plain.map(|c| (c.tri, c.point, c.dist.to_bits())),
+                fast.map(|c| (c.tri, c.point, c.dist.to_bits()))
+            );
+            found += plain.is_some() as usize;
+            pruned += (entered > 0 && has.iter().any(|&h| !h)) as usize;
+            let q = Aabb::from_points(&[p]).inflated(r * 0.3);
+            let mut want = false;
+            tb.query_aabb(&q, |t| want |= keep(t));
+            assert_eq!(tb.bvh().any_in_aabb(&q, &mut box_stack, keep), want);
+            any += want as usize;
+        }
+        assert!(found > 100 && pruned > 100 && any > 50, "{found} {pruned} {any}");
+    }
+}
