@@ -921,11 +921,11 @@ impl Bvh {
         if !enter(0) {
             return;
         }
+        // The node to visit next: the nearer child goes here instead of on top of the stack
+        // (`traverse_nearest` pushes it last and pops it at once, with `best` unchanged).
         let d0 = self.nodes[0].bb.distance_squared(p);
-        if d0 <= best {
-            stack.push((0, d0));
-        }
-        while let Some((ni, dn)) = stack.pop() {
+        let mut next = (d0 <= best).then_some((0u32, d0));
+        while let Some((ni, dn)) = next.take().or_else(|| stack.pop()) {
             if dn > best {
                 continue;
             }
@@ -943,22 +943,23 @@ impl Bvh {
                 // a child that is not entered needs no distance; with both entered, the
                 // nearer is visited first as in `traverse_nearest`
                 let (l, r) = (n.first, n.first + 1);
+                let kids = &self.nodes[l as usize..l as usize + 2];
                 let (el, er) = (enter(l), enter(r));
                 if el && er {
-                    let dl = self.nodes[l as usize].bb.distance_squared(p);
-                    let dr = self.nodes[r as usize].bb.distance_squared(p);
+                    let dl = kids[0].bb.distance_squared(p);
+                    let dr = kids[1].bb.distance_squared(p);
                     let (near, dnear, far, dfar) = if dl <= dr { (l, dl, r, dr) } else { (r, dr, l, dl) };
                     if dfar <= best {
                         stack.push((far, dfar));
                     }
                     if dnear <= best {
-                        stack.push((near, dnear));
+                        next = Some((near, dnear));
                     }
                 } else if el || er {
-                    let c = if el { l } else { r };
-                    let dc = self.nodes[c as usize].bb.distance_squared(p);
+                    let (c, kid) = if el { (l, &kids[0]) } else { (r, &kids[1]) };
+                    let dc = kid.bb.distance_squared(p);
                     if dc <= best {
-                        stack.push((c, dc));
+                        next = Some((c, dc));
                     }
                 }
             }
