@@ -897,13 +897,13 @@ impl Bvh {
     }
 
     /// [`Bvh::traverse_nearest`] that enters a node (the root included) only when `enter(node)`
-    /// holds (`enter` is asked about both children of every interior node visited, also those
-    /// too far away; it should be cheap and pure), with `node` indexed as in [`Bvh::node_values`]. When `enter` is false only for
-    /// subtrees whose every primitive `f` skips (returns `None` for) without side effects, `f`
-    /// sees exactly the calls, in the same order and with the same `best_d2`, that it would
-    /// see in [`Bvh::traverse_nearest`] for the primitives it does not skip: the skipped
-    /// primitives never lower the best distance, and dropping whole subtrees from the
-    /// depth-first order keeps the order of the rest. `stack` is the traversal's work stack,
+    /// holds, with `node` indexed as in [`Bvh::node_values`] (`enter` is asked about the root
+    /// and each child within the current best distance; it should be cheap and pure). When
+    /// `enter` is false only for subtrees whose every primitive `f` skips (returns `None` for)
+    /// without side effects, `f` sees exactly the calls, in the same order and with the same
+    /// `best_d2`, that it would see in [`Bvh::traverse_nearest`] for the primitives it does not
+    /// skip: the skipped primitives never lower the best distance, and dropping whole subtrees
+    /// from the depth-first order keeps the order of the rest. `stack` is the traversal's work stack,
     /// cleared first (a caller making many queries keeps one and saves its allocation).
     pub fn traverse_nearest_pruned(
         &self,
@@ -940,27 +940,22 @@ impl Bvh {
                     }
                 }
             } else {
-                // a child that is not entered needs no distance; with both entered, the
-                // nearer is visited first as in `traverse_nearest`
+                // `enter` is asked only about the children within reach; with both entered,
+                // the nearer is visited first as in `traverse_nearest`
                 let (l, r) = (n.first, n.first + 1);
                 let kids = &self.nodes[l as usize..l as usize + 2];
-                let (el, er) = (enter(l), enter(r));
+                let dl = kids[0].bb.distance_squared(p);
+                let dr = kids[1].bb.distance_squared(p);
+                let el = dl <= best && enter(l);
+                let er = dr <= best && enter(r);
                 if el && er {
-                    let dl = kids[0].bb.distance_squared(p);
-                    let dr = kids[1].bb.distance_squared(p);
                     let (near, dnear, far, dfar) = if dl <= dr { (l, dl, r, dr) } else { (r, dr, l, dl) };
-                    if dfar <= best {
-                        stack.push((far, dfar));
-                    }
-                    if dnear <= best {
-                        next = Some((near, dnear));
-                    }
-                } else if el || er {
-                    let (c, kid) = if el { (l, &kids[0]) } else { (r, &kids[1]) };
-                    let dc = kid.bb.distance_squared(p);
-                    if dc <= best {
-                        next = Some((c, dc));
-                    }
+                    stack.push((far, dfar));
+                    next = Some((near, dnear));
+                } else if el {
+                    next = Some((l, dl));
+                } else if er {
+                    next = Some((r, dr));
                 }
             }
         }
