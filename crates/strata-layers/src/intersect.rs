@@ -644,14 +644,17 @@ impl IntersectionChecker {
     }
 
     /// A new skin of the moving node `o` (with step `step`): its segment, extended
-    /// `ahead` times ahead ([`SKIN_AHEAD`] or less, see [`Self::set_layers_left`]), grown by its proximity radius and [`SKIN_MARGIN`] steps
-    /// (`seg_r` itself when that overflows).
+    /// `ahead` times ahead ([`SKIN_AHEAD`] or less, see [`Self::set_layers_left`]), grown by
+    /// its proximity radius and [`SKIN_MARGIN`] steps; no margin when `ahead` is 0 (the last
+    /// layer: no later layer turns the directions, and the skin is about `seg_r`); `seg_r`
+    /// itself when that overflows or misses `seg_r`.
     #[inline]
     fn node_skin(o: &Owned, step: f64, ahead: f64) -> Aabb {
         let (x, y) = (o.x, o.y);
         let mut sk = o.seg;
         sk.grow(&[0, 1, 2].map(|k| y[k] + ahead * (y[k] - x[k])));
-        let m = o.r.max(0.0) + SKIN_MARGIN * step;
+        let margin = if ahead > 0.0 { SKIN_MARGIN } else { 0.0 };
+        let m = o.r.max(0.0) + margin * step;
         let sk = if m.is_finite() { sk.inflated(m.max(0.0)) } else { sk };
         if sk.is_valid() && box_contains(&sk, &o.seg_r) {
             sk
