@@ -481,28 +481,11 @@ impl Bvh {
     /// Calls `f(id)` for every primitive whose box overlaps the closed box `q`, in a
     /// deterministic (tree) order.
     pub fn query_aabb(&self, q: &Aabb, mut f: impl FnMut(u32)) {
-        if self.nodes.is_empty() {
-            return;
-        }
         let mut stack: Vec<u32> = Vec::with_capacity(STACK);
-        stack.push(0);
-        while let Some(ni) = stack.pop() {
-            let n = &self.nodes[ni as usize];
-            if !n.bb.overlaps(q) {
-                continue;
-            }
-            if n.is_leaf() {
-                let s = n.first as usize;
-                for k in s..s + n.count as usize {
-                    if self.prim_box[k].overlaps(q) {
-                        f(self.prim[k]);
-                    }
-                }
-            } else {
-                stack.push(n.first + 1);
-                stack.push(n.first);
-            }
-        }
+        self.any_in_aabb(q, &mut stack, |id| {
+            f(id);
+            false
+        });
     }
 
     /// True when `f(id)` holds for some primitive whose box overlaps the closed box `q` (one
@@ -828,43 +811,9 @@ impl Bvh {
     /// `f(id, best_d2)` is called for primitives whose box is within the current best squared
     /// distance of `p` (initially `max_dist²`); it returns the primitive's squared distance to
     /// `p`, or `None` to skip it. Children are visited nearest box first.
-    pub fn traverse_nearest(&self, p: &[f64; 3], max_dist: f64, mut f: impl FnMut(u32, f64) -> Option<f64>) {
-        if self.nodes.is_empty() || max_dist.is_nan() || max_dist < 0.0 || p.iter().any(|x| !x.is_finite()) {
-            return;
-        }
-        let mut best = max_dist * max_dist;
-        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(STACK);
-        let d0 = self.nodes[0].bb.distance_squared(p);
-        if d0 <= best {
-            stack.push((0, d0));
-        }
-        while let Some((ni, dn)) = stack.pop() {
-            if dn > best {
-                continue;
-            }
-            let n = &self.nodes[ni as usize];
-            if n.is_leaf() {
-                let s = n.first as usize;
-                for k in s..s + n.count as usize {
-                    if self.prim_box[k].distance_squared(p) <= best {
-                        if let Some(d2) = f(self.prim[k], best) {
-                            best = best.min(d2);
-                        }
-                    }
-                }
-            } else {
-                let (l, r) = (n.first, n.first + 1);
-                let dl = self.nodes[l as usize].bb.distance_squared(p);
-                let dr = self.nodes[r as usize].bb.distance_squared(p);
-                let (near, dnear, far, dfar) = if dl <= dr { (l, dl, r, dr) } else { (r, dr, l, dl) };
-                if dfar <= best {
-                    stack.push((far, dfar));
-                }
-                if dnear <= best {
-                    stack.push((near, dnear));
-                }
-            }
-        }
+    pub fn traverse_nearest(&self, p: &[f64; 3], max_dist: f64, f: impl FnMut(u32, f64) -> Option<f64>) {
+        let mut stack = Vec::with_capacity(STACK);
+        self.traverse_nearest_pruned(p, max_dist, &mut stack, |_| true, f);
     }
 
     /// Per node (in the order of the node array, the root first), a value folded bottom-up: a

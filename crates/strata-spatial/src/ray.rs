@@ -230,28 +230,9 @@ impl TriBvh {
 
     /// The nearest non-ignored triangle to `p` within `max_dist` (floating point; ties to the
     /// smaller id). `None` when nothing is that close or `p` is not finite.
-    pub fn closest_point(&self, p: &[f64; 3], max_dist: f64, mut ignore: impl FnMut(u32) -> bool) -> Option<Closest> {
-        if !finite3(p) {
-            return None;
-        }
-        let mut best: Option<(f64, u32, [f64; 3])> = None;
-        self.bvh.traverse_nearest(p, max_dist, |i, _| {
-            if ignore(i) {
-                return None;
-            }
-            let q = closest_point_on_triangle(p, &self.tri_unchecked(i));
-            let d = sub(&q, p);
-            let d2 = dot(&d, &d);
-            let better = match best {
-                None => d2 <= max_dist * max_dist,
-                Some((bd, bi, _)) => d2 < bd || (d2 == bd && i < bi),
-            };
-            if better {
-                best = Some((d2, i, q));
-            }
-            Some(d2)
-        });
-        best.map(|(d2, tri, point)| Closest { tri, point, dist: d2.sqrt() })
+    pub fn closest_point(&self, p: &[f64; 3], max_dist: f64, ignore: impl FnMut(u32) -> bool) -> Option<Closest> {
+        let mut stack = Vec::new();
+        self.closest_point_pruned(p, max_dist, &mut stack, |_| true, ignore)
     }
 
     /// [`TriBvh::closest_point`] that enters a tree node only when `enter(node)` holds (nodes
