@@ -133,6 +133,18 @@ pub struct IntersectionChecker {
     /// How many of its current steps a new node skin reaches ahead: [`SKIN_AHEAD`], or less
     /// when fewer layers are left (see [`IntersectionChecker::set_layers_left`]).
     skin_ahead: f64,
+    /// The last check of the current layer, for a re-check after stops (see
+    /// [`IntersectionChecker::check_layer`]): whether it ran, and the moving flags and steps it
+    /// saw (the images are in `points`).
+    recheck: bool,
+    last_moving: Vec<bool>,
+    last_step: Vec<f64>,
+    /// Per triangle: a corner stopped since the last check (a re-check tests only pairs with
+    /// such a triangle); the list of them.
+    in_stale: Vec<bool>,
+    stale: Vec<u32>,
+    /// Number of re-checks so far (for the tests).
+    rechecks: usize,
 }
 
 /// A new skin of a node contains its moving position this many of its current steps ahead
@@ -516,6 +528,12 @@ impl IntersectionChecker {
             dirty: Vec::new(),
             in_dirty: vec![false; nn],
             skin_ahead: SKIN_AHEAD,
+            recheck: false,
+            last_moving: Vec::new(),
+            last_step: Vec::new(),
+            in_stale: vec![false; ntris],
+            stale: Vec::new(),
+            rechecks: 0,
         }
     }
 
@@ -548,6 +566,13 @@ impl IntersectionChecker {
     /// over the pairs in parallel chunks. A node's flag is the maximum over its tests
     /// (2 intersection, 1 proximity), merged with `fetch_max`, so the result does not depend
     /// on the thread count or the order of the pairs.
+    ///
+    /// A re-check of the same layer (no commit in between) in which nodes only stopped, the
+    /// others keeping their images and steps, tests only the pairs with a triangle that has a
+    /// corner stopped since the last check: every test reads only its triangles' corners (their
+    /// points, moving flags and steps), so any other test gives what it gave in the last check,
+    /// and that raised nothing on a node still moving (a raised node is stopped, and a test
+    /// raises only its triangles' corners). The flags, so the stops, are those of a full check.
     pub fn check_layer(
         &mut self,
         front: &Front,
@@ -555,13 +580,27 @@ impl IntersectionChecker {
         moving: &[bool],
         stops: &mut Vec<(usize, StopReason)>,
     ) {
+        let again = self.recheck && self.mark_stale(front, img, moving);
+        self.recheck = false;
         if !self.prepare_nodes(front, img, moving) || self.update_skins(front, moving).is_none() {
             // the skins no longer hold for these images: rebuild them at the next check
             self.skins_valid = false;
+            self.clear_stale();
             return;
         }
-        self.collect_pairs();
-        self.narrow_phase(front, moving);
+        if again {
+            self.rechecks += 1;
+            self.collect_stale_pairs();
+        } else {
+            self.collect_pairs();
+        }
+        self.narrow_phase(front, moving, again);
+        self.clear_stale();
+        self.recheck = true;
+        self.last_moving.clear();
+        self.last_moving.extend_from_slice(&moving[..self.num_nodes]);
+        self.last_step.clear();
+        self.last_step.extend_from_slice(&front.node_step[..self.num_nodes]);
         for (i, f) in self.flag.iter().enumerate() {
             match f.load(Ordering::Relaxed) {
                 2 => stops.push((i, StopReason::Intersection)),
@@ -800,6 +839,71 @@ impl IntersectionChecker {
         m
     }
 
+    /// For a re-check: whether only stops happened since the last check (every moving node
+    /// moved then, with the same image and step); if so, marks the triangles at the nodes
+    /// stopped since (`in_stale`, `stale`).
+    fn mark_stale(&mut self, front: &Front, img: &[[f64; 3]], moving: &[bool]) -> bool {
+        let nn = self.num_nodes;
+        if self.last_moving.len() != nn || self.last_step.len() != nn {
+            return false;
+        }
+        let same = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| a[k].to_bits() == b[k].to_bits());
+        for i in 0..nn {
+            if moving[i]
+                && !(self.last_moving[i]
+                    && same(img[i], self.points[i])
+                    && front.node_step[i].to_bits() == self.last_step[i].to_bits())
+            {
+                return false;
+            }
+        }
+        for i in 0..nn {
+            if self.last_moving[i] && !moving[i] {
+                for &f in self.inc.row(i) {
+                    if !self.in_stale[f as usize] {
+                        self.in_stale[f as usize] = true;
+                        self.stale.push(f);
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    fn clear_stale(&mut self) {
+        for &f in &self.stale {
+            self.in_stale[f as usize] = false;
+        }
+        self.stale.clear();
+    }
+
+    /// [`Self::collect_pairs`] for a re-check: only the pairs with a stale triangle, found by
+    /// a query of the skin tree per stale triangle (the skins contain the tree boxes; a pair of
+    /// two stale triangles from the smaller id).
+    fn collect_stale_pairs(&mut self) {
+        let (tris, pb) = (&self.tris, &self.point_box);
+        for (b, t) in self.box_tree.iter_mut().zip(tris) {
+            *b = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
+        }
+        self.pairs.clear();
+        let Some(bvh) = self.bvh.as_ref() else { return };
+        let (bt, fm, st, pairs) = (&self.box_tree, &self.face_moves, &self.in_stale, &mut self.pairs);
+        for &f in &self.stale {
+            let (fi, tf) = (f as usize, tris[f as usize]);
+            bvh.query_aabb(&self.skin[fi], |g| {
+                let gi = g as usize;
+                if g != f
+                    && (!st[gi] || f < g)
+                    && (fm[fi] | fm[gi])
+                    && bt[fi].overlaps(&bt[gi])
+                    && !share_vertex(tf, tris[gi])
+                {
+                    pairs.push((f.min(g), f.max(g)));
+                }
+            });
+        }
+    }
+
     /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
     /// `pairs`. Every triangle's tree box is computed first, in one pass in internal order
     /// (the point boxes are finite in a check that gets this far): the listed pairs reach
@@ -823,7 +927,7 @@ impl IntersectionChecker {
 
     /// The exact tests of a check (fixed lists, the near masks, `pairs`) into `flag`.
     #[inline(never)]
-    fn narrow_phase(&mut self, front: &Front, moving: &[bool]) {
+    fn narrow_phase(&mut self, front: &Front, moving: &[bool], stale_only: bool) {
         let nn = self.num_nodes;
         let nf = self.num_front_faces;
         self.flag.clear();
@@ -937,10 +1041,13 @@ impl IntersectionChecker {
             .as_ref()
             .and_then(Bvh::root_aabb)
             .map_or(f64::NAN, |r| orient3d_semi_static_bound(&[r.min, r.max]));
+        // in a re-check only the tests with a stale triangle run (see `check_layer`)
+        let in_stale = &self.in_stale;
+        let stale = |g: usize| !stale_only || in_stale[g];
         self.edge_pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
             for e in chunk {
                 let (a, b) = (e.a as usize, e.b as usize);
-                if !(face_moves[a] || (b < nf && face_moves[b])) {
+                if !(face_moves[a] || (b < nf && face_moves[b])) || !(stale(a) || stale(b)) {
                     continue;
                 }
                 let [u, v, p, q] = e.hinge;
@@ -975,10 +1082,14 @@ impl IntersectionChecker {
             while m != 0 {
                 let j = m.trailing_zeros() as usize;
                 m &= m - 1;
-                node_test(&o, row[j] as usize);
+                if stale(row[j] as usize) {
+                    node_test(&o, row[j] as usize);
+                }
             }
             for &g in row.iter().skip(64) {
-                node_test(&o, g as usize);
+                if stale(g as usize) {
+                    node_test(&o, g as usize);
+                }
             }
         });
         self.pairs.par_chunks(PAIR_CHUNK).for_each(|chunk| {
@@ -990,6 +1101,7 @@ impl IntersectionChecker {
 
     /// Called after a layer is committed: the old positions follow the front.
     pub fn commit_layer(&mut self, front: &Front) {
+        self.recheck = false;
         // (the next check finds any committed position outside its node's skin)
         let nn = self.num_nodes;
         self.old_points[..nn].copy_from_slice(&front.node_pos[..nn]);
@@ -1243,7 +1355,16 @@ mod tests {
     /// the owner's moving nodes' `seg_r`) overlap is a candidate pair, and every node test of a
     /// `cand` row whose boxes meet has its near bit set. Returns the number of such pairs and
     /// node tests (brute force over all pairs).
-    fn assert_broad_phase_complete(c: &IntersectionChecker, front: &Front, moving: &[bool]) -> usize {
+    /// With `stale` (a re-check after stops), only the pairs and node tests with a triangle
+    /// holding a node of `stale` are required.
+    fn assert_broad_phase_complete(
+        c: &IntersectionChecker,
+        front: &Front,
+        moving: &[bool],
+        stale: Option<&[bool]>,
+    ) -> usize {
+        let needed =
+            |f: usize| stale.is_none_or(|st| c.tris[f].iter().any(|&n| (n as usize) < st.len() && st[n as usize]));
         let nf = c.num_front_faces;
         let (pts, old, tris) = (&c.points, &c.old_points, &c.tris);
         let seg_r =
@@ -1263,7 +1384,11 @@ mod tests {
         let mut count = 0;
         for a in 0..tris.len() {
             for b in a + 1..tris.len() {
-                if (fm(a) || fm(b)) && !share_vertex(tris[a], tris[b]) && boxes[a].overlaps(&boxes[b]) {
+                if (fm(a) || fm(b))
+                    && (needed(a) || needed(b))
+                    && !share_vertex(tris[a], tris[b])
+                    && boxes[a].overlaps(&boxes[b])
+                {
                     assert!(got.contains(&(a as u32, b as u32)), "missed pair {a} {b}");
                     count += 1;
                 }
@@ -1277,8 +1402,9 @@ mod tests {
             let row = &c.cand[c.cand_start[i] as usize..c.cand_start[i + 1] as usize];
             for (j, &g) in row.iter().enumerate() {
                 let t = tris[g as usize];
-                if seg_r(i).overlaps(&Aabb::from_points(&tri_of(pts, t)))
-                    || seg.overlaps(&Aabb::from_points(&tri_of(old, t)))
+                if needed(g as usize)
+                    && (seg_r(i).overlaps(&Aabb::from_points(&tri_of(pts, t)))
+                        || seg.overlaps(&Aabb::from_points(&tri_of(old, t))))
                 {
                     assert!(j >= 64 || c.near_mask[i] >> j & 1 == 1, "missed node test {i} {g}");
                     count += 1;
@@ -1380,24 +1506,31 @@ mod tests {
                         }
                     }
                 }
+                let mut stale: Option<Vec<bool>> = None;
                 for _pass in 0..2 {
                     let want = brute_force(&checker, &front, &img, &moving);
                     let mut stops = Vec::new();
+                    let before = checker.rechecks;
                     checker.check_layer(&front, &img, &moving, &mut stops);
-                    broad += assert_broad_phase_complete(&checker, &front, &moving);
+                    // the second pass re-checks the first one's stops only (when it ran)
+                    assert_eq!(checker.rechecks > before, stale.is_some() && checker.skins_valid, "seed {seed}");
+                    broad += assert_broad_phase_complete(&checker, &front, &moving, stale.as_deref());
                     if checker.skins_valid {
                         listed += assert_skin_list_exact(&checker);
                     }
                     let got = stop_codes(nn, &stops);
                     assert_eq!(got, want, "seed {seed} layer {layer}");
+                    let mut st = vec![false; nn];
                     for (i, &v) in want.iter().enumerate() {
                         seen[v as usize] += 1;
                         if v != 0 {
                             moving[i] = false;
                             alive[i] = false;
                             img[i] = front.node_pos[i];
+                            st[i] = true;
                         }
                     }
+                    stale = checker.skins_valid.then_some(st);
                 }
                 for i in 0..nn {
                     if moving[i] {
