@@ -315,14 +315,10 @@ impl NormalBuckets {
                 dot(*d, normals[g as usize]) > -OPPOSING_COS || ring.contains(&g)
             };
             // enter unless every face below certainly has d·n > −OPPOSING_COS (`min_dot` is
-            // finite here: `d` is finite and the normals are unit or zero)
-            let enter = |node: u32| boxes[node as usize].min_dot(d) <= -OPPOSING_COS;
-            let hit = if prune {
-                tree.closest_point_pruned(x, r, stack, enter, ignored)
-            } else {
-                tree.closest_point(x, r, ignored)
-            };
-            if let Some(h) = hit {
+            // finite here: `d` is finite and the normals are unit or zero); everything for a
+            // non-finite `d` (the plain `closest_point`)
+            let enter = |node: u32| !prune || boxes[node as usize].min_dot(d) <= -OPPOSING_COS;
+            if let Some(h) = tree.closest_point_pruned(x, r, stack, enter, ignored) {
                 let g = ids[h.tri as usize];
                 let v = sub(h.point, *x);
                 let d2 = dot(v, v);
@@ -342,6 +338,16 @@ impl NormalBuckets {
 /// Per worker of [`apply_gap_rule`]: a node's ray directions and the work stacks of the
 /// nearest-opposing search and of [`NormalBuckets::any_facing`].
 type Scratch = (Vec<[f64; 3]>, Vec<(u32, f64)>, Vec<u32>);
+
+/// The unit normal of each triangle (zero for a degenerate one).
+fn face_normals(pts: &[[f64; 3]], tris: &[[u32; 3]]) -> Vec<[f64; 3]> {
+    tris.iter()
+        .map(|t| {
+            let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+            normalize(cross(sub(b, a), sub(c, a))).unwrap_or([0.0; 3])
+        })
+        .collect()
+}
 
 /// Lowers `front.node_h0` where a gap is found, with the gaps measured to the triangles
 /// `tris` over `points` (the committed front and the boundary). Returns the number of nodes
@@ -368,13 +374,7 @@ pub fn apply_gap_rule(
     // The gap-limited stack plus one top layer is ε1·d_G (see the module docs): two facing
     // stacks then stay at least two top-layer heights apart even at ε1 = 0.5.
     let gap_denominator = sum_mu + GAP_CLEARANCE_LAYERS * mu.powi(n - 1);
-    let normals: Vec<[f64; 3]> = tris
-        .iter()
-        .map(|t| {
-            let (a, b, c) = (points[t[0] as usize], points[t[1] as usize], points[t[2] as usize]);
-            normalize(cross(sub(b, a), sub(c, a))).unwrap_or([0.0; 3])
-        })
-        .collect();
+    let normals = face_normals(points, tris);
     let buckets = NormalBuckets::new(points, tris, &normals);
     // Per node the gap distance d_G (a pure function of the committed front), in parallel;
     // the results are applied in node order, so any thread count gives the same bits.
@@ -553,16 +553,6 @@ mod tests {
         s.append(&b);
         let tris = s.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect();
         (s.points, tris)
-    }
-
-    /// The unit normals as [`apply_gap_rule`] computes them.
-    fn face_normals(pts: &[[f64; 3]], tris: &[[u32; 3]]) -> Vec<[f64; 3]> {
-        tris.iter()
-            .map(|t| {
-                let (a, b, c) = (pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
-                normalize(cross(sub(b, a), sub(c, a))).unwrap_or([0.0; 3])
-            })
-            .collect()
     }
 
     /// [`NormalBox::min_dot`] is at most the computed `dot(d, n)` of every normal of the box,

@@ -881,10 +881,8 @@ impl IntersectionChecker {
     /// a query of the skin tree per stale triangle (the skins contain the tree boxes; a pair of
     /// two stale triangles from the smaller id).
     fn collect_stale_pairs(&mut self) {
-        let (tris, pb) = (&self.tris, &self.point_box);
-        for (b, t) in self.box_tree.iter_mut().zip(tris) {
-            *b = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
-        }
+        self.fill_box_tree();
+        let tris = &self.tris;
         self.pairs.clear();
         let Some(bvh) = self.bvh.as_ref() else { return };
         let (bt, fm, st, pairs) = (&self.box_tree, &self.face_moves, &self.in_stale, &mut self.pairs);
@@ -904,16 +902,22 @@ impl IntersectionChecker {
         }
     }
 
+    /// Every triangle's tree box, the union of its corners' point boxes (finite in a check
+    /// that gets this far), in one pass in internal order.
+    fn fill_box_tree(&mut self) {
+        let (tris, pb) = (&self.tris, &self.point_box);
+        for (b, t) in self.box_tree.iter_mut().zip(tris) {
+            *b = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
+        }
+    }
+
     /// The candidate pairs of the skin list (a moving face, overlapping tree boxes) into
     /// `pairs`. Every triangle's tree box is computed first, in one pass in internal order
     /// (the point boxes are finite in a check that gets this far): the listed pairs reach
     /// most triangles, several times each.
     #[inline(never)]
     fn collect_pairs(&mut self) {
-        let (tris, pb) = (&self.tris, &self.point_box);
-        for (b, t) in self.box_tree.iter_mut().zip(tris) {
-            *b = union3_finite(&pb[t[0] as usize], &pb[t[1] as usize], &pb[t[2] as usize]);
-        }
+        self.fill_box_tree();
         let (bt, fm, pairs) = (&self.box_tree, &self.face_moves, &mut self.pairs);
         pairs.clear();
         // a plain loop (the filtered `extend` compiles to a slower loop in some builds)

@@ -268,6 +268,7 @@ pub(crate) fn march(
             dirty_face[f] = front.faces[f].iter().any(|n| moving[n.idx()]);
         }
         let mut passes = 0;
+        checker.set_layers_left(p.num_layers - m, p.growth);
         loop {
             let te = Instant::now();
             stops.clear();
@@ -286,7 +287,6 @@ pub(crate) fn march(
             let ti = Instant::now();
             timings.elements += (ti - te).as_secs_f64();
             if stops.is_empty() {
-                checker.set_layers_left(p.num_layers - m, p.growth);
                 checker.check_layer(front, &img, &moving, &mut stops);
                 timings.intersections += ti.elapsed().as_secs_f64();
             }

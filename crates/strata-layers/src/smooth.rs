@@ -282,22 +282,7 @@ fn smooth_impl(
         near_concave.extend((0..nn).map(|i| front.is_active(i) && geo.phi_min[i] < STRONG_CONCAVE_DEG));
         ring.extend((0..nn).filter(|&i| near_concave[i]));
     }
-    next_ring.clear();
-    for _ in 0..CONCAVE_RINGS {
-        if ring.is_empty() {
-            break;
-        }
-        next_ring.clear();
-        for &i in ring.iter() {
-            for j in front.node_nbrs.row(i) {
-                if !near_concave[j.idx()] {
-                    near_concave[j.idx()] = true;
-                    next_ring.push(j.idx());
-                }
-            }
-        }
-        std::mem::swap(ring, next_ring);
-    }
+    grow_rings(front, near_concave, ring, next_ring, CONCAVE_RINGS as u32, usize::MAX);
     let iters = match repair {
         Some(k) => k.min(t.direction_smoothing_iters).min(GLOBAL_ITERS),
         None => t.direction_smoothing_iters,
@@ -342,27 +327,7 @@ fn smooth_impl(
             reach[i as usize] = true;
             ring.push(i as usize);
         }
-        let mut count = seeds.len();
-        'rings: for _ in 0..g_iters {
-            if ring.is_empty() {
-                break;
-            }
-            next_ring.clear();
-            for &i in ring.iter() {
-                for j in front.node_nbrs.row(i) {
-                    if !reach[j.idx()] {
-                        reach[j.idx()] = true;
-                        next_ring.push(j.idx());
-                    }
-                }
-                if count + next_ring.len() > cap {
-                    count += next_ring.len();
-                    break 'rings;
-                }
-            }
-            count += next_ring.len();
-            std::mem::swap(ring, next_ring);
-        }
+        let count = seeds.len() + grow_rings(front, reach, ring, next_ring, g_iters, cap - seeds.len());
         if repair.is_none() {
             for (r, &c) in reach.iter_mut().zip(near_concave.iter()) {
                 *r |= c;
@@ -658,6 +623,42 @@ fn smooth_impl(
             sub(front.node_dir[i], front.node_dir[i])
         }
     }));
+}
+
+/// Marks the nodes within `rings` rings of `ring` (already marked in `marks`) through any
+/// node, ring by ring in node-neighbour order; returns how many it marked. Stops as soon as
+/// that passes `cap` (after the node whose neighbours passed it). `ring` and `next` are work
+/// lists.
+fn grow_rings(
+    front: &Front,
+    marks: &mut [bool],
+    ring: &mut Vec<usize>,
+    next: &mut Vec<usize>,
+    rings: u32,
+    cap: usize,
+) -> usize {
+    let mut count = 0;
+    next.clear();
+    for _ in 0..rings {
+        if ring.is_empty() {
+            break;
+        }
+        next.clear();
+        for &i in ring.iter() {
+            for j in front.node_nbrs.row(i) {
+                if !marks[j.idx()] {
+                    marks[j.idx()] = true;
+                    next.push(j.idx());
+                }
+            }
+            if count + next.len() > cap {
+                return count + next.len();
+            }
+        }
+        count += next.len();
+        std::mem::swap(ring, next);
+    }
+    count
 }
 
 /// Whether node i (its row `r`, its floor `floor[i]`) may take the direction `cand` (unit):
