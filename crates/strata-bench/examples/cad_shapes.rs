@@ -2,8 +2,9 @@
 //! surfaces of `strata_mesh::shapes` into DIR as binary STL, each alone (`NAME.stl`, one solid
 //! `wall`) and inside a user-made structured-grid box (`NAME_in_box.stl`, solids `wall` and
 //! `farfield`, the box normals pointing into the fluid), for trying `strata mesh` and
-//! `strata tet` by hand on what CAD exports look like.
-use strata_mesh::shapes::{fan_cone, fan_cylinder, icosphere, inward_box, l_block, ruled_wing};
+//! `strata tet` by hand on what CAD exports look like, and two well-meshed NACA 0012 wings
+//! (sharp and blunt trailing edge) beside them.
+use strata_mesh::shapes::{fan_cone, fan_cylinder, icosphere, inward_box, l_block, naca_wing, ruled_wing};
 use strata_mesh::SurfaceMesh;
 
 fn main() {
@@ -23,6 +24,9 @@ fn main() {
         ("fan_cone", fan_cone(48, 1.0, 2.5)),
         ("sphere", icosphere(3)),
         ("l_block", l_block()),
+        // well-meshed wings: 64 intervals per side, 60 span stations, span 3
+        ("naca_wing_sharp", naca_wing(64, 60, 3.0, 0.6, 0.4, true)),
+        ("naca_wing_blunt", naca_wing(64, 60, 3.0, 0.6, 0.4, false)),
     ];
     let opts = strata_io::WriteOptions { binary: true, ..Default::default() };
     for (name, body) in cases {

@@ -396,6 +396,8 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         "timings_s": {"read": t_read, "remesh": t_remesh, "layers": t_layers, "write": t_write, "total": total},
         "warnings": prepared.warnings,
     });
+    report["layers"]["by_feature"] =
+        strata::features::layers_by_feature_json(&prepared.surface, &pipeline::wall_mask(&prepared.surface), &lay);
     if let Some(r) = &remeshed {
         report["remesh"] = pipeline::remesh_json(r);
     }

@@ -135,6 +135,16 @@ fn layers_cap_then_tet_fill_gives_one_valid_hybrid_mesh() {
     let r = report(&rep);
     assert!(r["layers"]["full_layer_fraction"].as_f64().unwrap() >= 0.95, "{r}");
     assert_eq!(r["quality"]["inverted"], 0);
+    // the layers at the cube's 8 corners and along its 12 edges are reported apart
+    let f = &r["layers"]["by_feature"];
+    assert_eq!(f["corner"]["nodes"], 8, "{f}");
+    assert!(f["ridge"]["nodes"].as_u64().unwrap() >= 12, "{f}");
+    let (nodes, parts) = (r["layers"]["wall_nodes"].as_u64().unwrap(), ["corner", "ridge", "smooth"]);
+    assert_eq!(parts.iter().map(|k| f[k]["nodes"].as_u64().unwrap_or(0)).sum::<u64>(), nodes, "{f}");
+    for k in parts {
+        let c = &f[k];
+        assert!(c["min_layers"].as_u64().unwrap() as f64 <= c["mean_layers"].as_f64().unwrap(), "{f}");
+    }
     // the cap is a closed, manifold, self-intersection free surface
     let c = strata_io::read_surface(&cap).unwrap();
     let ci = strata::info::surface_info("cap", &c).unwrap();

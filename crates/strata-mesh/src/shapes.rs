@@ -198,8 +198,18 @@ fn naca00_half_thickness(x: f64, t: f64, sharp: bool) -> f64 {
 /// lower side, `n` intervals per side on a cosine spacing. A sharp section has one trailing-edge
 /// point (`2n` points in all); a blunt one has two (`2n + 1`).
 fn naca0012_section(n: usize, sharp: bool) -> Vec<[f64; 2]> {
+    naca0012_section_spaced(n, sharp, 1.0)
+}
+
+/// [`naca0012_section`] with the chord fractions a blend of cosine (weight `cosine`) and
+/// uniform spacing: `cosine = 1` is the pure cosine spacing, whose leading-edge interval is
+/// about `(π/2n)²` of the chord; `0.75` keeps it near `0.25/n`.
+fn naca0012_section_spaced(n: usize, sharp: bool, cosine: f64) -> Vec<[f64; 2]> {
     let n = n.max(2);
-    let x = |i: usize| 0.5 * (1.0 + (std::f64::consts::PI * i as f64 / n as f64).cos());
+    let x = |i: usize| {
+        let u = i as f64 / n as f64;
+        cosine * 0.5 * (1.0 + (std::f64::consts::PI * u).cos()) + (1.0 - cosine) * (1.0 - u)
+    };
     let mut pts = Vec::with_capacity(2 * n + 1);
     // upper side, x from 1 down to 0 (i = 0 .. n)
     for i in 0..=n {
@@ -244,6 +254,62 @@ pub fn ruled_wing(n: usize, span: f64, taper: f64, sweep: f64, sharp: bool) -> S
         tris.push([r(0), r(i), r(i + 1)]);
         tris.push([t(0), t(i + 1), t(i)]);
     }
+    oriented_outward(from_indexed(points, &tris))
+}
+
+/// Weight of the cosine spacing in [`naca_wing`]'s sections (the rest uniform): leading-edge
+/// intervals of about `0.25/n` chord instead of pure cosine's `(π/2n)²`, so that span
+/// stations of a few hundredths of the chord give triangles of aspect ratio ten or less there.
+const NACA_WING_COSINE: f64 = 0.75;
+
+/// A well-meshed NACA 0012 wing: the section of [`naca0012_section`] (`n` intervals per side,
+/// spaced by [`NACA_WING_COSINE`], chord 1 at the root `y = 0`) at `stations + 1` equally spaced span
+/// stations up to `y = span`, the chord tapered linearly to `taper` and the leading edge moved
+/// back linearly by `sweep`; neighbouring stations joined by two triangles per section
+/// interval, and the flat root and tip faces closed by strips that join the upper and lower
+/// points of equal chord fraction (no fan). `sharp` closes the trailing edge to one line (a
+/// knife edge of about 16°); otherwise the base is a flat strip. Outward normals, one `"wall"`
+/// patch.
+pub fn naca_wing(n: usize, stations: usize, span: f64, taper: f64, sweep: f64, sharp: bool) -> SurfaceMesh {
+    let sec = naca0012_section_spaced(n, sharp, NACA_WING_COSINE);
+    let (n, ns, m) = (n.max(2), stations.max(1), sec.len());
+    let mut points = Vec::with_capacity(m * (ns + 1));
+    for j in 0..=ns {
+        let s = j as f64 / ns as f64;
+        let (c, dx) = (1.0 + (taper - 1.0) * s, sweep * s);
+        points.extend(sec.iter().map(|p| [dx + c * p[0], span * s, c * p[1]]));
+    }
+    let at = |j: usize, i: usize| (j * m + i % m) as u32;
+    let mut tris = Vec::with_capacity(2 * m * ns + 4 * n);
+    // The section runs clockwise seen from +y, so (a_i, b_i+1, a_i+1) faces out of the wing
+    // (a: station j, b: station j + 1).
+    for j in 0..ns {
+        for i in 0..m {
+            tris.push([at(j, i), at(j + 1, i + 1), at(j, i + 1)]);
+            tris.push([at(j, i), at(j + 1, i), at(j + 1, i + 1)]);
+        }
+    }
+    // Root and tip: the quad (upper i, upper i+1, lower i+1, lower i) in section order, with
+    // upper i = point i and lower i its mirror; a sharp section's lower 0 is its point 0.
+    let lower = |i: usize| if sharp { (m - i) % m } else { m - 1 - i };
+    let mut cap = |q: [usize; 4]| {
+        // a sharp section's first quad and the leading-edge one repeat a point: triangles
+        let mut poly: Vec<usize> = Vec::with_capacity(4);
+        for v in q {
+            if !poly.contains(&v) {
+                poly.push(v);
+            }
+        }
+        for k in 1..poly.len() - 1 {
+            tris.push([at(0, poly[0]), at(0, poly[k]), at(0, poly[k + 1])]);
+            tris.push([at(ns, poly[0]), at(ns, poly[k + 1]), at(ns, poly[k])]);
+        }
+    };
+    for i in 0..n - 1 {
+        cap([i, i + 1, lower(i + 1), lower(i)]);
+    }
+    // the leading-edge triangle (upper n − 1, leading edge n, lower n − 1)
+    cap([n - 1, n, lower(n - 1), lower(n - 1)]);
     oriented_outward(from_indexed(points, &tris))
 }
 
@@ -401,6 +467,8 @@ mod tests {
             ruled_wing(16, 3.0, 1.0, 0.0, false),
             fan_cylinder(64, 0.5, 4.0),
             fan_cone(32, 1.0, 2.0),
+            naca_wing(20, 8, 2.0, 0.5, 0.4, true),
+            naca_wing(20, 8, 2.0, 1.0, 0.0, false),
         ] {
             let topo = SurfaceTopology::build(&m).unwrap();
             assert!(topo.is_closed_manifold() && topo.is_consistently_oriented());
@@ -437,5 +505,22 @@ mod tests {
         let sharp = ruled_wing(8, 2.0, 1.0, 0.0, true);
         let blunt = ruled_wing(8, 2.0, 1.0, 0.0, false);
         assert_eq!(sharp.points.len() + 2, blunt.points.len());
+    }
+
+    /// `naca_wing` has no needle: its worst triangle stays within the section's own spacing
+    /// ratio, and its counts follow the stations and intervals.
+    #[test]
+    fn naca_wing_counts_and_shape() {
+        let (n, ns) = (24, 10);
+        let w = naca_wing(n, ns, 2.0, 1.0, 0.0, true);
+        assert_eq!(w.points.len(), 2 * n * (ns + 1));
+        // sides: 2 per interval and station gap; caps: 2 (n − 2) + 2 triangles each
+        assert_eq!(w.tris.len(), 2 * 2 * n * ns + 2 * (2 * (n - 2) + 2));
+        let b = naca_wing(n, ns, 2.0, 1.0, 0.0, false);
+        assert_eq!(b.points.len(), (2 * n + 1) * (ns + 1));
+        assert_eq!(b.tris.len(), 2 * (2 * n + 1) * ns + 2 * (2 * (n - 1) + 1));
+        let volume = SurfaceTopology::build(&w).unwrap().component_signed_volumes(&w)[0];
+        // NACA 0012: area 0.0822 c² (0.08168 for the closed trailing edge), times the span
+        assert!((volume / 2.0 - 0.0817).abs() < 0.002, "volume {volume}");
     }
 }

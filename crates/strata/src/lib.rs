@@ -9,6 +9,7 @@ pub mod domain;
 pub mod error;
 pub mod failure;
 pub mod farfield;
+pub mod features;
 pub mod flow;
 pub mod info;
 pub mod merge;

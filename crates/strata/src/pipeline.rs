@@ -717,6 +717,8 @@ pub fn mesh_report(
         "timings_s": timings,
         "warnings": out.warnings,
     });
+    report["layers"]["by_feature"] =
+        crate::features::layers_by_feature_json(&prepared.surface, &wall_mask(&prepared.surface), &out.layers);
     if let Some(r) = remesh {
         report["remesh"] = remesh_json(r);
     }
