@@ -108,6 +108,16 @@ pub struct OutputFlags {
     /// after layers, the nodes where they stopped for a reason of their own (`seeds.vtu`).
     #[arg(long, value_name = "DIR")]
     pub debug: Option<PathBuf>,
+    /// Write the figures here as SVG: histograms of prism ρ, prism skewness, tet dihedral
+    /// angles and layers per node, a cut view of the cells and a coverage map of the layers.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+    /// The plane of the cut view: x=V, y=V or z=V (default: y through the walls' centre).
+    #[arg(long, value_name = "PLANE")]
+    pub cut: Option<String>,
+    /// Write one self-contained HTML page with the report's tables and the figures.
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<PathBuf>,
 }
 
 /// `strata mesh`.

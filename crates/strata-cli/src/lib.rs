@@ -5,6 +5,7 @@
 
 pub mod args;
 mod commands;
+mod pictures;
 mod pipeline_cmd;
 
 use std::ffi::OsString;

@@ -13,11 +13,13 @@ use strata::io::{MeshFile, MshVersion, WriteOptions};
 use strata::layers::LayerParams;
 use strata::mesh::SurfaceMesh;
 use strata::pipeline::{self, MeshParams, PatchRoles, RemeshRequest, RemeshSummary};
+use strata::plots::FigureInput;
 use strata::sizing::Wake;
 use strata::tet::TetParams;
 use strata::Error;
 
 use crate::args::{LayerFlags, LayersArgs, MeshArgs, OutputFlags, RemeshArgs, TetArgs};
+use crate::pictures;
 use crate::Outcome;
 
 fn read_surface(path: &Path) -> Result<SurfaceMesh, Failure> {
@@ -269,6 +271,7 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
         Ok((params, write_options(&a.out)?))
     };
     let (params, opts) = setup().map_err(params_failure)?;
+    let cut = pictures::cut_plane(&a.out)?;
     let file = a.input.display().to_string();
     let t = Instant::now();
     let s = read_surface(&a.input)?;
@@ -296,6 +299,16 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
     }
     let report = pipeline::mesh_report(&prepared, &out, &params, remeshed.as_ref(), &extra);
     write_report(a.out.report.as_deref(), &report).map_err(|e| write_failure_msg(e, &out.warnings))?;
+    let walls = pipeline::wall_mask(&prepared.surface);
+    let fig = FigureInput {
+        mesh: &out.mesh,
+        quality: &out.check.quality,
+        layers: Some(&out.layers),
+        surface: &prepared.surface,
+        walls: &walls,
+        cut,
+    };
+    pictures::write_pictures(&a.out, &file, &report, &fig)?;
     let c = &out.check.quality;
     say(
         a.out.quiet,
@@ -332,6 +345,7 @@ pub(crate) fn layers(a: LayersArgs) -> Result<Outcome> {
 }
 
 fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
+    let cut = pictures::cut_plane(&a.out)?;
     let file = a.input.display().to_string();
     let (lp, stack) = layer_params(&a.layers).map_err(params_failure)?;
     let opts = write_options(&a.out).map_err(params_failure)?;
@@ -402,6 +416,16 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         report["remesh"] = pipeline::remesh_json(r);
     }
     write_report(a.out.report.as_deref(), &report).map_err(|e| write_failure_msg(e, &prepared.warnings))?;
+    let walls = pipeline::wall_mask(&prepared.surface);
+    let fig = FigureInput {
+        mesh: &out,
+        quality: &check.quality,
+        layers: Some(&lay),
+        surface: &prepared.surface,
+        walls: &walls,
+        cut,
+    };
+    pictures::write_pictures(&a.out, &file, &report, &fig)?;
     say(
         a.out.quiet,
         &format!(

@@ -9,6 +9,7 @@ mod flow;
 mod info_cmd;
 #[path = "../../strata-io/tests/openfoam.rs"]
 mod openfoam;
+mod pictures;
 mod pipeline;
 mod remesh_cmd;
 mod sizing;

@@ -14,6 +14,7 @@ pub mod flow;
 pub mod info;
 pub mod merge;
 pub mod pipeline;
+pub mod plots;
 pub mod sizing;
 pub mod validate;
 
