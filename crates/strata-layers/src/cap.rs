@@ -9,17 +9,20 @@ use crate::front::Front;
 /// Builds the cap. Its points are the layer mesh's points (same ids); its triangles are the
 /// final front faces (normal away from the wall, into the remaining fluid), with the patch of
 /// their wall triangle, in the order of the wall triangles in `surface` (by `face_src`,
-/// whatever the front's own numbering), followed by the non-wall triangles of the input with
-/// their patches.
+/// whatever the front's own numbering), then the fan faces (`face_src` none, in front order,
+/// [`crate::fans`]), followed by the non-wall triangles of the input with their patches.
 pub fn build_cap(surface: &SurfaceMesh, walls: &[bool], front: &Front, points: &[[f64; 3]]) -> SurfaceMesh {
     let mut tris: Vec<[VertexId; 3]> = Vec::with_capacity(surface.tris.len());
     let mut tri_patch: Vec<PatchId> = Vec::with_capacity(surface.tris.len());
     // the front faces in the order of their wall triangles (`face_src`, distinct)
     let mut face_of_tri = vec![u32::MAX; surface.tris.len()];
     for (f, s) in front.face_src.iter().enumerate() {
-        face_of_tri[s.idx()] = f as u32;
+        if s.is_some() {
+            face_of_tri[s.idx()] = f as u32;
+        }
     }
-    for f in face_of_tri.into_iter().filter(|&f| f != u32::MAX).map(|f| f as usize) {
+    let fan_faces = front.face_src.iter().enumerate().filter(|(_, s)| !s.is_some()).map(|(f, _)| f);
+    for f in face_of_tri.into_iter().filter(|&f| f != u32::MAX).map(|f| f as usize).chain(fan_faces) {
         let t = front.faces[f];
         tris.push([front.node_top[t[0].idx()], front.node_top[t[1].idx()], front.node_top[t[2].idx()]]);
         tri_patch.push(front.face_patch[f]);

@@ -8,8 +8,9 @@
 //! # Entry point
 //!
 //! [`generate_layers`]`(surface, walls, params) -> Result<`[`LayerOutput`]`, `[`LayerError`]`>`
-//! marches one column per wall vertex (one direction per front node) off the triangles whose
-//! patch has `walls[patch] == true`, and returns
+//! marches one column per wall vertex (one direction per front node; with
+//! [`LayerTuning::fans`], `K + 1` columns at a vertex on a sharp convex ridge, [`fans`]) off
+//! the triangles whose patch has `walls[patch] == true`, and returns
 //!
 //! * [`LayerOutput::mesh`]: the layer cells (prisms, pyramids, tets) as a `VolumeMesh`; its
 //!   points are all surface points first (same ids), then the new points; `bnd_tris` are all
@@ -18,7 +19,11 @@
 //! * [`LayerOutput::cap`]: the closed surface bounding the rest of the domain for the tet
 //!   fill: first the final front faces, one per wall triangle and in the order of the wall
 //!   triangles in `surface.tris`, with the wall's patch, oriented away from the wall (into
-//!   the remaining fluid); then the non-wall input triangles unchanged. `cap.points ==
+//!   the remaining fluid); then the [`LayerOutput::num_fan_faces`] final fan faces (the
+//!   front faces grown from the fans at sharp ridges, [`fans`]), with the patch of a wall
+//!   triangle beside them; then the non-wall input triangles unchanged. Every front face,
+//!   fan faces included, is made of column tops (`columns.row(n).last()`), so a cap triangle
+//!   maps back to its columns by its vertices. `cap.points ==
 //!   mesh.points` (unused points are allowed), so tet vertex ids are mesh point ids
 //!   ([`LayerOutput::compact_cap`] gives a copy without unused points and the id map);
 //! * per-node layer counts and [`StopReason`]s (node `n` grows from `node_vertex[n]`), and
@@ -75,7 +80,8 @@
 //!
 //! # Not yet
 //!
-//! Multi-normals (fans) at sharp convex ridges and corners, symmetry-plane constraints (nodes
+//! Fans at corners with three or more ridges (they keep one column, which closes their ridges'
+//! fans), the multi-normal triggers other than the geometric one, symmetry-plane constraints (nodes
 //! on a wall edge shared with a non-wall patch stop with [`StopReason::Boundary`]),
 //! non-manifold walls (baffles). A surface vertex can already own several front nodes in the
 //! data model ([`Front::node_base`]).
@@ -86,7 +92,7 @@
 //! hill-climbing, visibility), [`smooth`] (weighted Laplacian of directions), [`distances`]
 //! (α, growth, isotropic transition), [`gaps`] (ray-cast gap rule), [`transition`] (prism/pyramid/tet per face),
 //! [`quality`] (exact validity, node-wise ρ), [`intersect`] (global intersection checks),
-//! [`cap`] (the cap surface).
+//! [`cap`] (the cap surface), [`fans`] (multi-normals at sharp convex ridges).
 #![deny(rustdoc::broken_intra_doc_links)]
 #![warn(missing_docs)]
 // SoA code indexes parallel arrays by node / face number on purpose.
@@ -97,6 +103,7 @@ pub mod classify;
 pub mod directions;
 pub mod distances;
 pub mod error;
+pub mod fans;
 pub mod front;
 pub mod gaps;
 pub mod intersect;
@@ -140,6 +147,9 @@ pub struct LayerStats {
     pub num_pyramids: usize,
     /// Tetrahedra.
     pub num_tets: usize,
+    /// Fans: nodes, cells by kind and their quality, and the layers of the ridge, ridge-end and
+    /// corner vertices ([`fans::FanStats`]).
+    pub fans: fans::FanStats,
     /// Stage timings.
     pub timings: LayerTimings,
 }
@@ -160,6 +170,8 @@ pub struct LayerOutput {
     pub node_layers: Vec<u32>,
     /// Why each node stopped.
     pub node_stop: Vec<StopReason>,
+    /// Number of fan faces in the cap, right after the wall triangles' front faces.
+    pub num_fan_faces: usize,
     /// Summary figures.
     pub stats: LayerStats,
     /// The parameters used, defaults filled in.
@@ -234,11 +246,21 @@ pub fn generate_layers_with_limits(
     }
     let mut timings = LayerTimings::default();
     let mut checker = intersect::IntersectionChecker::new(surface, walls, &front, rp.tuning.proximity_factor);
+    // ridge, ridge-end and corner vertices, for the report (with or without fans)
+    let vertex_class = fans::vertex_classes(&front, surface.points.len(), rp.tuning.fan_ridge_angle_deg);
+    let mut fan_run =
+        if rp.tuning.fans { fans::FanRun::plan_and_split(surface, walls, &mut front, &rp.tuning) } else { None };
     timings.setup = start.elapsed().as_secs_f64();
-    let gap_limited_nodes = march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits);
+    let gap_limited_nodes =
+        march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits, fan_run.as_mut());
     let t_finish = Instant::now();
     let columns = columns_from_layers(&front.node_base, &front.node_layer, surface.points.len());
+    let fan_stats = match &fan_run {
+        Some(fr) => fr.stats(&front, &mesh.points, &columns),
+        None => fans::class_layers(&front, &vertex_class),
+    };
     let cap = cap::build_cap(surface, walls, &front, &mesh.points);
+    let num_fan_faces = front.face_src.iter().filter(|s| !s.is_some()).count();
     let node_stop: Vec<StopReason> = front
         .node_state
         .iter()
@@ -266,6 +288,7 @@ pub fn generate_layers_with_limits(
         num_prisms: mesh.prisms.len(),
         num_pyramids: mesh.pyramids.len(),
         num_tets: mesh.tets.len(),
+        fans: fan_stats,
         timings,
     };
     Ok(LayerOutput {
@@ -275,6 +298,7 @@ pub fn generate_layers_with_limits(
         node_vertex: front.node_base.clone(),
         node_layers: front.node_layer.clone(),
         node_stop,
+        num_fan_faces,
         stats,
         params_used: rp,
     })

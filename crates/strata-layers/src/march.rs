@@ -23,6 +23,7 @@ use rayon::prelude::*;
 use crate::classify::{classify_with_flat, FrontGeometry};
 use crate::directions::{marching_direction_with, min_dot, warm_start_keeps, DirectionLimits};
 use crate::distances::{compute_steps_with, StepScratch};
+use crate::fans::FanRun;
 use crate::front::{Front, NodeClass, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
@@ -100,10 +101,11 @@ pub(crate) fn march(
     checker: &mut IntersectionChecker,
     timings: &mut LayerTimings,
     limits: &[u32],
+    mut fans: Option<&mut FanRun>,
 ) -> usize {
     let mut gap_limited = 0;
-    let nn = front.num_nodes();
-    let nf = front.num_faces();
+    let mut nn = front.num_nodes();
+    let mut nf = front.num_faces();
     let t = &p.tuning;
     let mut geo = FrontGeometry::default();
     let mut img = vec![[0.0; 3]; nn];
@@ -124,8 +126,20 @@ pub(crate) fn march(
     let mut stops: Vec<(usize, StopReason)> = Vec::new();
     // the output's reservation made (see `commit_cells`)
     let mut reserved = false;
+    // the fans change the front's nodes and faces after the first layer
+    let mut topology_changed = false;
     for m in 1..=p.num_layers {
         let t0 = Instant::now();
+        if topology_changed {
+            (nn, nf) = (front.num_nodes(), front.num_faces());
+            img.resize(nn, [0.0; 3]);
+            moving.resize(nn, false);
+            lat.resize(nn, NOT_MOVING);
+            dir_min_dot.resize(nn, 0.0);
+            dirty_face.resize(nf, false);
+        }
+        // first layer: the fans' interior columns are placed, not directed (crate::fans)
+        let fan1 = if m == 1 { fans.as_deref_mut() } else { None };
         // caller's per-node limits (indexed by surface vertex): a node at its limit stops
         if !limits.is_empty() {
             for i in 0..nn {
@@ -136,6 +150,9 @@ pub(crate) fn march(
             }
         }
         criterion_four(front);
+        if let Some(fr) = &fan1 {
+            fr.park(front);
+        }
         // Non-manifold front repair, "towers" (algorithms.md §5.7): a column still growing
         // with at most `TOWER_NEIGHBOURS` growing neighbours would leave a spike of one or two
         // faces standing out of the front.
@@ -238,7 +255,7 @@ pub(crate) fn march(
                 }
             }
         }
-        if (m - 1) % t.direction_smoothing_period.max(1) == 0 {
+        if (m - 1) % t.direction_smoothing_period.max(1) == 0 || std::mem::take(&mut topology_changed) {
             smooth_directions_prepared(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
         } else {
             reuse_smoothing(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
@@ -253,6 +270,9 @@ pub(crate) fn march(
             t1 = tg;
         }
         compute_steps_with(front, &geo, m, p, &mut step_scratch);
+        if let Some(fr) = &fan1 {
+            fr.place_interior(front, &mut dir_min_dot);
+        }
         let t2 = Instant::now();
         timings.distances += (t2 - t1).as_secs_f64();
         for i in 0..nn {
@@ -284,11 +304,15 @@ pub(crate) fn march(
                 &dir_min_dot,
                 &mut stops,
             );
+            if let Some(fr) = &fan1 {
+                fr.check_cells(front, &img, &moving, &mut stops);
+            }
             if stops.is_empty() {
                 // Towers created by this layer's stops (a moving node whose moving neighbours
                 // all stopped in the rebuild passes) would leave a spike in the cap.
                 for i in 0..nn {
                     if moving[i]
+                        && !fan1.as_ref().is_some_and(|fr| fr.is_interior(i))
                         && front.node_nbrs.row(i).iter().filter(|j| moving[j.idx()]).count() <= TOWER_NEIGHBOURS
                     {
                         stops.push((i, StopReason::NonManifold));
@@ -298,7 +322,10 @@ pub(crate) fn march(
             let ti = Instant::now();
             timings.elements += (ti - te).as_secs_f64();
             if stops.is_empty() {
-                checker.check_layer(front, &img, &moving, &mut stops);
+                match &fan1 {
+                    Some(fr) => fr.check_intersections(checker, &img, &moving, &mut stops),
+                    None => checker.check_layer(front, &img, &moving, &mut stops),
+                }
                 timings.intersections += ti.elapsed().as_secs_f64();
             }
             passes += 1;
@@ -338,11 +365,21 @@ pub(crate) fn march(
                     dirty_face[f] = front.faces[f].iter().any(|n| moving[n.idx()]);
                 }
             }
+            if let Some(fr) = &fan1 {
+                fr.sync_stops(front, &mut moving, &mut img, &mut lat, &mut dirty_face);
+            }
         }
         // Commit.
         let tc = Instant::now();
-        commit_cells(front, mesh, &moving, &img, &mut new_top, (p.num_layers - m + 1) as usize, &mut reserved);
+        let owned = fan1.as_ref().map(|fr| fr.owned_faces(front, &moving));
+        let layers_left = (p.num_layers - m + 1) as usize;
+        commit_cells(front, mesh, &moving, &img, &mut new_top, layers_left, &mut reserved, owned.as_deref());
         checker.commit_layer(front);
+        if let Some(fr) = fan1 {
+            fr.commit_cells(front, mesh, &moving, owned.as_deref().unwrap_or(&[]));
+            fr.finish_first_layer(front, &moving, checker);
+            topology_changed = true;
+        }
         timings.commit += tc.elapsed().as_secs_f64();
     }
     for i in 0..nn {
@@ -447,8 +484,10 @@ fn quality_stop_corner(rel: [f64; 3], vis: [f64; 3], quality_stop: f64) -> Optio
 /// The commit of one layer's cells: a new point per moving node (appended to the mesh, in
 /// node order), the element of every face, and the front moved to the new points.
 /// `layers_left` counts this layer and the ones after it; `reserved` tells whether the output
-/// has been reserved for the rest of the march.
+/// has been reserved for the rest of the march. The faces of `skip` (fan ends in the first
+/// layer, [`FanRun::owned_faces`]) build no cell here.
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn commit_cells(
     front: &mut Front,
     mesh: &mut VolumeMesh,
@@ -457,6 +496,7 @@ fn commit_cells(
     new_top: &mut Vec<VertexId>,
     layers_left: usize,
     reserved: &mut bool,
+    skip: Option<&[bool]>,
 ) {
     let (nn, nf) = (front.num_nodes(), front.num_faces());
     new_top.clear();
@@ -482,6 +522,9 @@ fn commit_cells(
         }
     }
     for f in 0..nf {
+        if skip.is_some_and(|s| s[f]) {
+            continue;
+        }
         let fc = front.faces[f];
         let (a, b, c) = (fc[0].idx(), fc[1].idx(), fc[2].idx());
         let mv = [moving[a], moving[b], moving[c]];

@@ -110,6 +110,13 @@ pub struct LayerTuning {
     pub direction_smoothing_period: u32,
     /// Global smoothing iterations of the layers between two full smoothings (at most 10).
     pub direction_smoothing_repair_iters: u32,
+    /// Multi-normals at sharp convex ridges ([`crate::fans`], algorithms.md §3).
+    pub fans: bool,
+    /// Fluid angle φ_fan (deg) above which a convex wall edge is a ridge edge for the fans.
+    pub fan_ridge_angle_deg: f64,
+    /// Largest angle Δθ (deg) between neighbouring fan columns: a ridge whose group directions
+    /// are θ apart gets `K = max(2, ⌈θ / Δθ⌉)` sideways prisms.
+    pub fan_step_deg: f64,
 }
 
 impl Default for LayerTuning {
@@ -136,6 +143,9 @@ impl Default for LayerTuning {
             global_smoothing_step: 1.0,
             direction_smoothing_period: 3,
             direction_smoothing_repair_iters: 2,
+            fans: false,
+            fan_ridge_angle_deg: 240.0,
+            fan_step_deg: 30.0,
         }
     }
 }
@@ -193,7 +203,9 @@ impl LayerParams {
             return Err(bad("transition_ratio", self.transition_ratio, "must be > 0 (inf disables)"));
         }
         let t = &self.tuning;
-        let checks: [(&'static str, f64, f64, f64); 14] = [
+        let checks: [(&'static str, f64, f64, f64); 16] = [
+            ("fan_ridge_angle_deg", t.fan_ridge_angle_deg, 180.0, 360.0),
+            ("fan_step_deg", t.fan_step_deg, 1.0, 90.0),
             ("smoothing_max_angle_deg", t.smoothing_max_angle_deg, 0.0, 90.0),
             ("warm_start_deg", t.warm_start_deg, 0.0, 90.0),
             ("flat_angle_deg", t.flat_angle_deg, 0.0, 90.0),

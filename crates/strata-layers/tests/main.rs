@@ -36,6 +36,12 @@ fn run(name: &str, s: &SurfaceMesh, params: &LayerParams) -> strata_layers::Laye
             m.bnd_tri_patch.push(cap_patch);
         }
     }
+    // the fan faces follow the wall triangles' front faces in the cap
+    let nw = wall_tris.len();
+    for c in &out.cap.tris[nw..nw + out.num_fan_faces] {
+        m.bnd_tris.push([c[0], c[2], c[1]]);
+        m.bnd_tri_patch.push(cap_patch);
+    }
     let r = strata_mesh::check::check_volume(&m);
     assert_eq!(r.inverted_cells.total, 0, "{name}: mesh check inverted");
     assert_eq!(r.degenerate_cells.total, 0, "{name}: mesh check degenerate");
@@ -312,4 +318,52 @@ fn knife_edge_stops_without_visible_direction() {
     let s = strata_mesh::shapes::from_indexed(pts, &tris);
     let out = run("knife", &s, &LayerParams { first_height: Some(1e-3), num_layers: 3, ..Default::default() });
     assert!(count(&out, StopReason::NoVisibleDirection) >= 2, "{:?}", out.node_stop);
+}
+
+fn fans_on(mut p: LayerParams) -> LayerParams {
+    p.tuning.fans = true;
+    p
+}
+
+/// Fans on the sharp cube at the README's quick-test and RANS settings: every edge vertex is
+/// fanned, the corners close the fans with one column each, and every wall node (fan columns
+/// included) reaches the full layer count.
+#[test]
+fn shared_cube_sharp_fans() {
+    let Some(p) = shared("analytic/cube_sharp.stl") else { return };
+    let s = read_stl(&p);
+    for (h0, n) in [(1e-3, 20), (1e-5, 30)] {
+        let params = fans_on(LayerParams { first_height: Some(h0), growth: 1.2, num_layers: n, ..Default::default() });
+        let out = run("cube_sharp_fans", &s, &params);
+        let f = &out.stats.fans;
+        eprintln!("cube h0 {h0}: {f:?}");
+        assert!(out.stats.full_layer_fraction >= 0.99, "{}", out.stats.full_layer_fraction);
+        assert!(f.fan_vertices > 0 && f.fan_vertices == f.ridge_layers.0, "{f:?}");
+        assert_eq!(f.corner_layers.0, 8);
+        assert!(f.ridge_layers.1 + 1 >= n && f.ridge_layers.2 >= 0.99 * n as f64, "{f:?}");
+    }
+}
+
+/// Fans along the sharp trailing edge of the NACA 0012 wing with flat tips (README quick-test
+/// and RANS settings): the trailing edge is fanned and every cell is valid and conforming, the
+/// cap closed. The trailing-edge–tip corners close the fans with one column, which stops
+/// after a layer or two there (its manifold then holds the 164° fan), and criterion 4 ramps
+/// the layers down around it: the coverage is below the single-normal march's on this case.
+#[test]
+fn shared_naca_wing_fans() {
+    let Some(p) = shared("analytic/naca0012_wing_blunt.stl") else { return };
+    let s = read_stl(&p);
+    for (h0, n) in [(1e-4, 25), (4e-6, 30)] {
+        let params = fans_on(LayerParams { first_height: Some(h0), growth: 1.2, num_layers: n, ..Default::default() });
+        let out = generate_layers(&s, &strata_layers::wall_mask(&s), &params).unwrap();
+        eprintln!("{}", summary("naca0012_fans", &out));
+        let f = &out.stats.fans;
+        eprintln!("naca h0 {h0}: {f:?}");
+        assert_eq!(count_invalid(&out), 0);
+        check_conformity(&out, &s).unwrap();
+        check_cap_closed(&out.cap).unwrap();
+        check_layer_jumps(&out, &s).unwrap();
+        // the whole trailing edge (inner vertices) is fanned
+        assert!(f.fan_vertices > 0 && f.fan_vertices == f.ridge_layers.0, "{f:?}");
+    }
 }

@@ -641,6 +641,25 @@ pub fn layers_json(l: &LayerOutput) -> Value {
         "max_layers": st.max_layers,
         "stop_reasons": reasons,
         "seeds": {"count": seeds.len(), "nodes": &seeds[..seeds.len().min(MAX_REPORTED_SEEDS)]},
+        "fans": fans_json(&st.fans),
+    })
+}
+
+/// The fans and the layers of the ridge, ridge-end and corner vertices (part of `layers`).
+fn fans_json(f: &strata_layers::fans::FanStats) -> Value {
+    let layers = |(n, min, mean): (usize, u32, f64)| json!({"vertices": n, "min_layers": min, "mean_layers": mean});
+    json!({
+        "fan_vertices": f.fan_vertices,
+        "fan_nodes": f.fan_nodes,
+        "fan_strips": f.fan_strips,
+        "cells": {"tet": f.fan_tets, "pyramid": f.fan_pyramids, "prism": f.fan_prisms},
+        "tet_min_dihedral_deg": f.fan_min_dihedral_deg,
+        "tet_mean_min_dihedral_deg": f.fan_mean_min_dihedral_deg,
+        "prism_min_scaled_aspect_ratio": f.fan_prism_min_rho,
+        "prism_mean_scaled_aspect_ratio": f.fan_prism_mean_rho,
+        "ridge": layers(f.ridge_layers),
+        "ridge_end": layers(f.ridge_end_layers),
+        "corner": layers(f.corner_layers),
     })
 }
 

@@ -135,6 +135,10 @@ pub fn check_conformity(out: &LayerOutput, surface: &SurfaceMesh) -> Result<(), 
         *expected.entry(canon(&t.map(|v| v.0))).or_insert(0) += 1;
         *expected.entry(reversed(&w.map(|v| v.0))).or_insert(0) += 1;
     }
+    // then the fan faces
+    for t in &out.cap.tris[walls.len()..walls.len() + out.num_fan_faces] {
+        *expected.entry(canon(&t.map(|v| v.0))).or_insert(0) += 1;
+    }
     if expected.len() != faces.len() {
         return Err(format!("{} exposed faces, expected {}", faces.len(), expected.len()));
     }
