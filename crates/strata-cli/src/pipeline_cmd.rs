@@ -290,7 +290,8 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
     );
     let out = pipeline::mesh(&prepared, &params)?;
     let t = Instant::now();
-    strata::io::write_volume(&a.out.output, &out.mesh, &opts).map_err(|e| write_failure(e, &out.warnings))?;
+    let fields = pipeline::wall_point_fields(&out.layers, out.mesh.points.len());
+    write_mesh(&a.out.output, &out.mesh, &opts, &fields).map_err(|e| write_failure(e, &out.warnings))?;
     let t_write = t.elapsed().as_secs_f64();
     write_seeds(&a.out, &out.layers)?;
     let mut extra = vec![("read", t_read), ("write", t_write)];
@@ -324,6 +325,18 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
         ),
     );
     Ok(Outcome::Ok)
+}
+
+/// Writes `mesh` with the wall's point fields (kept by the VTU and VTK writers).
+fn write_mesh(
+    path: &Path,
+    mesh: &strata::mesh::VolumeMesh,
+    opts: &WriteOptions,
+    fields: &[(&str, Vec<i32>)],
+) -> Result<(), strata::io::IoError> {
+    let f: Vec<strata::io::PointField> =
+        fields.iter().map(|(name, values)| strata::io::PointField { name, values }).collect();
+    strata::io::write_volume_with_fields(path, mesh, opts, &f)
 }
 
 fn write_failure(e: strata::io::IoError, warnings: &[String]) -> Failure {
@@ -390,7 +403,8 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         );
     }
     let t = Instant::now();
-    strata::io::write_volume(&a.out.output, &out, &opts).map_err(|e| write_failure(e, &prepared.warnings))?;
+    let fields = pipeline::wall_point_fields(&lay, out.points.len());
+    write_mesh(&a.out.output, &out, &opts, &fields).map_err(|e| write_failure(e, &prepared.warnings))?;
     if let Some(cap) = &a.cap {
         strata::io::write_surface(cap, &strata::merge::compact_surface(&lay.cap).surface, &opts)
             .map_err(|e| write_failure(e, &prepared.warnings))?;

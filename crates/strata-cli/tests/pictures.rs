@@ -44,6 +44,10 @@ fn mesh_writes_every_figure_and_a_page_that_holds_them() {
         page.to_str().unwrap(),
     ];
     run(&args).unwrap();
+    // the mesh carries the layers and stop reason of every wall point
+    let vtu = std::fs::read(&out).unwrap();
+    let head = String::from_utf8_lossy(&vtu[..vtu.len().min(4096)]);
+    assert!(head.contains("<PointData>") && head.contains("Name=\"layers\"") && head.contains("Name=\"stop_reason\""));
     for f in FIGURES {
         let svg = read(&plots.join(format!("{f}.svg")));
         assert!(svg.starts_with("<svg ") && svg.trim_end().ends_with("</svg>"), "{f}");

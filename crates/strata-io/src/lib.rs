@@ -383,16 +383,50 @@ const WRITE_SURFACE_EXTS: &str = ".stl .obj .vtu .vtk .msh";
 /// [`cgns::write_cgns`] (needs the `cgns` feature; `opts` does not apply). Atomic: a
 /// failure leaves no partial output.
 pub fn write_volume(path: impl AsRef<Path>, mesh: &VolumeMesh, opts: &WriteOptions) -> Result<(), IoError> {
+    write_volume_with_fields(path, mesh, opts, &[])
+}
+
+/// An integer field with one value per point of a volume mesh (VTU `PointData`, VTK
+/// `POINT_DATA`), e.g. the layers reached at each wall point.
+#[derive(Copy, Clone, Debug)]
+pub struct PointField<'a> {
+    /// Array name: ASCII letters, digits and `_`.
+    pub name: &'a str,
+    /// One value per point.
+    pub values: &'a [i32],
+}
+
+/// [`write_volume`] with point fields, which the VTU and VTK writers carry and the other
+/// formats (which have no place for them) leave out. A field of the wrong length or with a
+/// name other than letters, digits and `_` is refused before anything is written.
+pub fn write_volume_with_fields(
+    path: impl AsRef<Path>,
+    mesh: &VolumeMesh,
+    opts: &WriteOptions,
+    fields: &[PointField],
+) -> Result<(), IoError> {
     let path = path.as_ref();
+    let name = path.display().to_string();
+    for f in fields {
+        let ok_name = !f.name.is_empty() && f.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !ok_name || f.values.len() != mesh.points.len() {
+            let what = format!(
+                "point field {:?} with {} values for {} points (names: letters, digits, _)",
+                f.name,
+                f.values.len(),
+                mesh.points.len()
+            );
+            return Err(IoError::Unsupported { file: name, at: Location::File, what });
+        }
+    }
     if foam::is_polymesh_path(path) {
         return foam::write_polymesh(path, mesh);
     }
-    let name = path.display().to_string();
     validate(&name, mesh)?;
     let format = Format::from_path(path).ok();
     match format {
-        Some(Format::Vtu) => atomic_write(path, |w| vtu::write_vtu(w, mesh, opts)),
-        Some(Format::Vtk) => atomic_write(path, |w| vtk::write_vtk(w, mesh, opts)),
+        Some(Format::Vtu) => atomic_write(path, |w| vtu::write_vtu_with_fields(w, mesh, opts, fields)),
+        Some(Format::Vtk) => atomic_write(path, |w| vtk::write_vtk_with_fields(w, mesh, opts, fields)),
         Some(Format::Msh) => atomic_write(path, |w| msh::write_msh(w, mesh, opts.msh_version)),
         Some(Format::Su2) => atomic_write(path, |w| su2::write_su2(w, mesh)),
         Some(Format::Cgns) => cgns::write_cgns(path, mesh),

@@ -15,6 +15,7 @@ use crate::error::{Ctx, IoError, Location};
 use crate::fmt::Num;
 use crate::lex::{lossy, Bin, Cursor};
 use crate::vtu::{add_vtk_cell, patch_name_bytes, set_patch_names, vtk_cells, PATCH_ARRAYS};
+use crate::PointField;
 use crate::WriteOptions;
 
 const MAX_COUNT: usize = 1 << 31;
@@ -273,6 +274,16 @@ fn scalar_count(sets: &[(i64, Vec<f64>, Vec<f64>, Location)]) -> usize {
 
 /// Writes a legacy VTK (version 4.2) unstructured grid, BINARY when `opts.binary`.
 pub fn write_vtk<W: Write>(w: &mut W, m: &VolumeMesh, opts: &WriteOptions) -> std::io::Result<()> {
+    write_vtk_with_fields(w, m, opts, &[])
+}
+
+/// [`write_vtk`] with integer point fields (`POINT_DATA`, one value per point of `m`).
+pub fn write_vtk_with_fields<W: Write>(
+    w: &mut W,
+    m: &VolumeMesh,
+    opts: &WriteOptions,
+    fields: &[PointField],
+) -> std::io::Result<()> {
     let c = vtk_cells(m, opts.boundary_faces);
     let names = patch_name_bytes(m);
     let b = opts.binary;
@@ -348,5 +359,12 @@ pub fn write_vtk<W: Write>(w: &mut W, m: &VolumeMesh, opts: &WriteOptions) -> st
     ints(w, &mut c.kind.iter().copied())?;
     writeln!(w, "SCALARS patch int 1\nLOOKUP_TABLE default")?;
     ints(w, &mut c.patch.iter().copied())?;
+    if !fields.is_empty() {
+        writeln!(w, "POINT_DATA {}", m.points.len())?;
+        for f in fields {
+            writeln!(w, "SCALARS {} int 1\nLOOKUP_TABLE default", f.name)?;
+            ints(w, &mut f.values.iter().copied())?;
+        }
+    }
     Ok(())
 }

@@ -23,6 +23,7 @@ use crate::error::{Ctx, IoError, Location};
 use crate::fmt::Num;
 use crate::lex::{lossy, parse_f64, parse_i64, Bin};
 use crate::ordering::{from_file, to_file, vtk_type, VTK_HEX, VTK_PYRAMID, VTK_TET, VTK_WEDGE};
+use crate::PointField;
 use crate::WriteOptions;
 use strata_mesh::cell::CellKind;
 
@@ -558,6 +559,16 @@ pub(crate) fn patch_name_bytes(m: &VolumeMesh) -> Vec<u8> {
 
 /// Writes a VTU: appended raw binary when `opts.binary`, ASCII otherwise.
 pub fn write_vtu<W: Write>(w: &mut W, m: &VolumeMesh, opts: &WriteOptions) -> std::io::Result<()> {
+    write_vtu_with_fields(w, m, opts, &[])
+}
+
+/// [`write_vtu`] with integer point fields (`PointData`, one value per point of `m`).
+pub fn write_vtu_with_fields<W: Write>(
+    w: &mut W,
+    m: &VolumeMesh,
+    opts: &WriteOptions,
+    fields: &[PointField],
+) -> std::io::Result<()> {
     let c = vtk_cells(m, opts.boundary_faces);
     let names = patch_name_bytes(m);
     let ncells = c.types.len();
@@ -578,9 +589,10 @@ pub fn write_vtu<W: Write>(w: &mut W, m: &VolumeMesh, opts: &WriteOptions) -> st
     }
     writeln!(w, "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", m.points.len(), ncells)?;
     if opts.binary {
-        let sizes = [24 * m.points.len(), 8 * c.conn.len(), 8 * ncells, ncells, 4 * ncells, 4 * ncells];
-        let mut off = [0usize; 6];
-        for i in 1..6 {
+        let mut sizes = vec![24 * m.points.len(), 8 * c.conn.len(), 8 * ncells, ncells, 4 * ncells, 4 * ncells];
+        sizes.extend(fields.iter().map(|_| 4 * m.points.len()));
+        let mut off = vec![0usize; sizes.len()];
+        for i in 1..sizes.len() {
             off[i] = off[i - 1] + 8 + sizes[i - 1];
         }
         let da = |ty: &str, name: &str, nc: usize, o: usize| {
@@ -601,6 +613,13 @@ pub fn write_vtu<W: Write>(w: &mut W, m: &VolumeMesh, opts: &WriteOptions) -> st
             da("Int32", "kind", 1, off[4]),
             da("Int32", "patch", 1, off[5])
         )?;
+        if !fields.is_empty() {
+            writeln!(w, "<PointData>")?;
+            for (k, f) in fields.iter().enumerate() {
+                writeln!(w, "{}", da("Int32", f.name, 1, off[6 + k]))?;
+            }
+            writeln!(w, "</PointData>")?;
+        }
         writeln!(w, "</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">")?;
         w.write_all(b"_")?;
         w.write_all(&(sizes[0] as u64).to_le_bytes())?;
@@ -628,8 +647,8 @@ pub fn write_vtu<W: Write>(w: &mut W, m: &VolumeMesh, opts: &WriteOptions) -> st
         }
         w.write_all(&(sizes[3] as u64).to_le_bytes())?;
         w.write_all(&c.types)?;
-        for arr in [&c.kind, &c.patch] {
-            w.write_all(&((4 * ncells) as u64).to_le_bytes())?;
+        for arr in [&c.kind[..], &c.patch[..]].into_iter().chain(fields.iter().map(|f| f.values)) {
+            w.write_all(&((4 * arr.len()) as u64).to_le_bytes())?;
             for chunk in arr.chunks(8192) {
                 buf.clear();
                 for &x in chunk {
@@ -666,7 +685,17 @@ pub fn write_vtu<W: Write>(w: &mut W, m: &VolumeMesh, opts: &WriteOptions) -> st
         ascii_list(w, c.kind.iter())?;
         writeln!(w, "</DataArray>\n<DataArray type=\"Int32\" Name=\"patch\" format=\"ascii\">")?;
         ascii_list(w, c.patch.iter())?;
-        writeln!(w, "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>")?;
+        writeln!(w, "</DataArray>\n</CellData>")?;
+        if !fields.is_empty() {
+            writeln!(w, "<PointData>")?;
+            for f in fields {
+                writeln!(w, "<DataArray type=\"Int32\" Name=\"{}\" format=\"ascii\">", f.name)?;
+                ascii_list(w, f.values.iter())?;
+                writeln!(w, "</DataArray>")?;
+            }
+            writeln!(w, "</PointData>")?;
+        }
+        writeln!(w, "</Piece>\n</UnstructuredGrid>\n</VTKFile>")?;
     }
     Ok(())
 }

@@ -129,3 +129,48 @@ fn gmsh_reads_our_msh_with_positive_volumes() {
         assert_eq!(got, format!("4=2 5=1 6=1 7=1 names={names} bad=0"), "{file}");
     }
 }
+
+const FIELDS_SCRIPT: &str = r#"
+import sys, meshio
+m = meshio.read(sys.argv[1])
+f = m.point_data
+print(' '.join(f"{k}={int(f[k].sum())}:{len(f[k])}" for k in sorted(f)))
+"#;
+
+/// Point fields reach meshio from VTU (binary and ASCII) and VTK (binary and ASCII), with
+/// every value; a field of the wrong length is refused before any file is made.
+#[test]
+fn point_fields_are_read_back_by_meshio() {
+    let dir = crate::scratch("meshio-fields");
+    let m = crate::hybrid();
+    let n = m.points.len();
+    let layers: Vec<i32> = (0..n as i32).map(|i| i % 7 - 1).collect();
+    let reason: Vec<i32> = (0..n as i32).map(|i| i % 3).collect();
+    let fields = [
+        strata_io::PointField { name: "layers", values: &layers },
+        strata_io::PointField { name: "stop_reason", values: &reason },
+    ];
+    let expect = format!("layers={}:{n} stop_reason={}:{n}", layers.iter().sum::<i32>(), reason.iter().sum::<i32>());
+    let bad = dir.join("bad.vtu");
+    let short = [strata_io::PointField { name: "layers", values: &layers[1..] }];
+    assert!(strata_io::write_volume_with_fields(&bad, &m, &WriteOptions::default(), &short).is_err());
+    assert!(!bad.exists());
+    let spaced = [strata_io::PointField { name: "a b", values: &layers }];
+    assert!(strata_io::write_volume_with_fields(&bad, &m, &WriteOptions::default(), &spaced).is_err());
+    for (file, binary) in [("f.vtu", true), ("fa.vtu", false), ("f.vtk", true), ("fa.vtk", false)] {
+        let p = dir.join(file);
+        let o = WriteOptions::default().with_binary(binary);
+        strata_io::write_volume_with_fields(&p, &m, &o, &fields).unwrap();
+        // our own reader still reads the mesh
+        let back = strata_io::read_volume(&p).unwrap();
+        assert_eq!(back.points.len(), n, "{file}");
+        if meshio_available() {
+            let out = Command::new("python3").args(["-c", FIELDS_SCRIPT, p.to_str().unwrap()]).output().unwrap();
+            assert!(out.status.success(), "{file}: {}", String::from_utf8_lossy(&out.stderr));
+            assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), expect, "{file}");
+        }
+    }
+    if !meshio_available() {
+        eprintln!("SKIPPED: meshio not available (point fields checked by our reader only)");
+    }
+}

@@ -624,6 +624,22 @@ pub fn layer_seeds(l: &LayerOutput) -> Vec<Seed> {
     out
 }
 
+/// Point fields for the written mesh (`num_points` points, the wall's surface points first with
+/// their own ids): `layers`, the layers reached at each wall point, and `stop_reason`, the
+/// index of its [`StopReason`] in [`StopReason::ALL`]; −1 off the wall. The VTU and VTK
+/// writers carry them, so that ParaView colours the wall by either.
+pub fn wall_point_fields(l: &LayerOutput, num_points: usize) -> [(&'static str, Vec<i32>); 2] {
+    let mut layers = vec![-1; num_points];
+    let mut reason = vec![-1; num_points];
+    for (n, v) in l.node_vertex.iter().enumerate() {
+        if let Some(x) = layers.get_mut(v.idx()) {
+            *x = l.node_layers[n] as i32;
+            reason[v.idx()] = StopReason::ALL.iter().position(|&r| r == l.node_stop[n]).map_or(-1, |k| k as i32);
+        }
+    }
+    [("layers", layers), ("stop_reason", reason)]
+}
+
 /// At most this many seeds are listed in a report (all are counted).
 pub const MAX_REPORTED_SEEDS: usize = 1000;
 
