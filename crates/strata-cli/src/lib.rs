@@ -7,6 +7,7 @@ pub mod args;
 mod commands;
 mod pictures;
 mod pipeline_cmd;
+mod progress_ui;
 
 use std::ffi::OsString;
 

@@ -19,8 +19,8 @@ use strata::tet::TetParams;
 use strata::Error;
 
 use crate::args::{LayerFlags, LayersArgs, MeshArgs, OutputFlags, RemeshArgs, TetArgs};
-use crate::pictures;
 use crate::Outcome;
+use crate::{pictures, progress_ui};
 
 fn read_surface(path: &Path) -> Result<SurfaceMesh, Failure> {
     let file = strata::io::read_any(path).map_err(|e| Failure::new(Stage::Read, e.into()))?;
@@ -267,13 +267,19 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
             wake: wake(a.wake.as_deref(), a.wake_size)?,
             farfield: farfield(a.farfield.as_deref())?,
             roles: roles(&a.layers),
+            progress: Default::default(),
         };
         Ok((params, write_options(&a.out)?))
     };
-    let (params, opts) = setup().map_err(params_failure)?;
+    let (mut params, opts) = setup().map_err(params_failure)?;
     let cut = pictures::cut_plane(&a.out)?;
+    let ui = progress_ui::Ui::new(a.out.quiet);
+    params.layers.progress = ui.progress();
+    params.tet.progress = ui.progress();
+    params.progress = ui.progress();
     let file = a.input.display().to_string();
     let t = Instant::now();
+    ui.stage("read");
     let s = read_surface(&a.input)?;
     let (prepared, remeshed) =
         pipeline::surface_stage(&file, s, &params.roles, OpenDomain::Farfield, params.remesh.as_ref())?;
@@ -290,6 +296,7 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
     );
     let out = pipeline::mesh(&prepared, &params)?;
     let t = Instant::now();
+    ui.stage("write");
     let fields = pipeline::wall_point_fields(&out.layers, out.mesh.points.len());
     write_mesh(&a.out.output, &out.mesh, &opts, &fields).map_err(|e| write_failure(e, &out.warnings))?;
     let t_write = t.elapsed().as_secs_f64();
@@ -310,6 +317,7 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
         cut,
     };
     pictures::write_pictures(&a.out, &file, &report, &fig)?;
+    ui.finish();
     let c = &out.check.quality;
     say(
         a.out.quiet,
@@ -360,10 +368,13 @@ pub(crate) fn layers(a: LayersArgs) -> Result<Outcome> {
 fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
     let cut = pictures::cut_plane(&a.out)?;
     let file = a.input.display().to_string();
-    let (lp, stack) = layer_params(&a.layers).map_err(params_failure)?;
+    let (mut lp, stack) = layer_params(&a.layers).map_err(params_failure)?;
     let opts = write_options(&a.out).map_err(params_failure)?;
     let req = remesh_request(&a.layers, &lp).map_err(params_failure)?;
+    let ui = progress_ui::Ui::new(a.out.quiet);
+    lp.progress = ui.progress();
     let t = Instant::now();
+    ui.stage("read");
     let s = read_surface(&a.input)?;
     let (prepared, remeshed) =
         pipeline::surface_stage(&file, s, &roles(&a.layers), OpenDomain::Farfield, req.as_ref())?;
@@ -379,6 +390,7 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
     let lay = strata::layers::generate_layers(&prepared.surface, &pipeline::wall_mask(&prepared.surface), &lp)
         .map_err(|e| pipeline::layer_failure(e, &prepared.surface, &prepared.warnings))?;
     let t_layers = t.elapsed().as_secs_f64();
+    ui.stage("check");
     let (out, check) = pipeline::layer_region(&prepared.surface, &lay);
     let r = &check.report;
     let cells_ok = r.inverted_cells.is_empty()
@@ -403,6 +415,7 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         );
     }
     let t = Instant::now();
+    ui.stage("write");
     let fields = pipeline::wall_point_fields(&lay, out.points.len());
     write_mesh(&a.out.output, &out, &opts, &fields).map_err(|e| write_failure(e, &prepared.warnings))?;
     if let Some(cap) = &a.cap {
@@ -440,6 +453,7 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         cut,
     };
     pictures::write_pictures(&a.out, &file, &report, &fig)?;
+    ui.finish();
     say(
         a.out.quiet,
         &format!(
@@ -465,10 +479,13 @@ pub(crate) fn tet(a: TetArgs) -> Result<Outcome> {
 
 fn run_tet(a: TetArgs) -> Result<Outcome, Failure> {
     let file = a.surface.display().to_string();
-    let tp = tet_params(a.size_growth, a.max_steiner, &a.refine).map_err(params_failure)?;
+    let mut tp = tet_params(a.size_growth, a.max_steiner, &a.refine).map_err(params_failure)?;
     let opts = write_options(&a.out).map_err(params_failure)?;
     let far = a.farfield.as_deref().map(|spec| farfield(Some(spec))).transpose().map_err(params_failure)?;
+    let ui = progress_ui::Ui::new(a.out.quiet);
+    tp.progress = ui.progress();
     let t = Instant::now();
+    ui.stage("read");
     let s = read_surface(&a.surface)?;
     let roles = PatchRoles { farfield: a.farfield_patch.clone(), ..PatchRoles::default() };
     let open = if far.is_some() { OpenDomain::Farfield } else { OpenDomain::Inside };
@@ -485,14 +502,17 @@ fn run_tet(a: TetArgs) -> Result<Outcome, Failure> {
     let t = Instant::now();
     let f = pipeline::fill(&s, &tp)?;
     let t_tet = t.elapsed().as_secs_f64();
+    ui.stage("check");
     let check = strata::check::volume_check(&f.mesh);
     if !check.is_valid() {
         let e = Error::InvalidResult { reason: check.report.to_string() };
         return Err(Failure::new(Stage::Check, e).with_debug("mesh", DebugMesh::Volume(f.mesh)));
     }
     let t = Instant::now();
+    ui.stage("write");
     strata::io::write_volume(&a.out.output, &f.mesh, &opts).map_err(|e| write_failure(e, &prepared.warnings))?;
     let t_write = t.elapsed().as_secs_f64();
+    ui.finish();
     let report = json!({
         "status": "ok",
         "input": pipeline::input_json(&s),

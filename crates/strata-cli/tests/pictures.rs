@@ -141,3 +141,39 @@ fn layers_writes_the_figures_of_the_layers() {
     let hist = read(&plots.join("layers_per_node.svg"));
     assert!(hist.contains("full: 6"));
 }
+
+/// Progress: without a terminal, timestamped stage lines on stderr (layers, the fill's phases,
+/// check, write); with `--quiet`, nothing; the mesh is the same either way.
+#[test]
+fn progress_lines_without_a_terminal_and_silence_with_quiet() {
+    let d = tempfile::tempdir().unwrap();
+    let input = sharp_box(d.path());
+    let exe = env!("CARGO_BIN_EXE_strata");
+    let run_exe = |out: &Path, quiet: bool| {
+        let mut c = Command::new(exe);
+        c.args([
+            "mesh",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--first-height",
+            "2e-3",
+            "--layers",
+            "5",
+        ]);
+        if quiet {
+            c.arg("--quiet");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).to_string()
+    };
+    let (a, b) = (d.path().join("a.vtu"), d.path().join("b.vtu"));
+    let loud = run_exe(&a, false);
+    for stage in ["] read", "] layers", "] fill: Delaunay", "] fill: recovery", "] check", "] write"] {
+        assert!(loud.contains(stage), "no {stage:?} line in:\n{loud}");
+    }
+    assert!(loud.lines().filter(|l| l.starts_with("strata: [")).all(|l| l.contains(" s] ")), "{loud}");
+    assert_eq!(run_exe(&b, true), "");
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}

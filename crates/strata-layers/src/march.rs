@@ -129,6 +129,7 @@ pub(crate) fn march(
     // the fans change the front's nodes and faces after the first layer
     let mut topology_changed = false;
     for m in 1..=p.num_layers {
+        p.progress.report("layers", u64::from(m - 1), u64::from(p.num_layers));
         let t0 = Instant::now();
         if topology_changed {
             (nn, nf) = (front.num_nodes(), front.num_faces());

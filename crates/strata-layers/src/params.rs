@@ -6,6 +6,7 @@
 //! of the gap rule (algorithms.md §4.4). Everything else is a tuning knob with a documented
 //! default ([`LayerTuning`]).
 
+use strata_mesh::progress::Progress;
 use strata_mesh::SurfaceMesh;
 
 use crate::error::LayerError;
@@ -30,6 +31,8 @@ pub struct LayerParams {
     pub transition_ratio: f64,
     /// Tuning knobs with defaults.
     pub tuning: LayerTuning,
+    /// Called at the start of every layer (`"layers"`, layers done, layers asked for).
+    pub progress: Progress,
 }
 
 impl Default for LayerParams {
@@ -41,6 +44,7 @@ impl Default for LayerParams {
             gap_fraction: 0.5,
             transition_ratio: 1.0,
             tuning: LayerTuning::default(),
+            progress: Progress::default(),
         }
     }
 }
@@ -169,6 +173,8 @@ pub struct ResolvedParams {
     pub body_size: f64,
     /// Tuning knobs.
     pub tuning: LayerTuning,
+    /// The progress callback of [`LayerParams::progress`].
+    pub progress: Progress,
 }
 
 fn bad(name: &'static str, value: f64, reason: &'static str) -> LayerError {
@@ -296,6 +302,7 @@ impl LayerParams {
             transition_ratio: self.transition_ratio,
             body_size: size,
             tuning: self.tuning.clone(),
+            progress: self.progress.clone(),
         })
     }
 }

@@ -221,6 +221,9 @@ pub struct TetParams {
     /// Refinement regions: the size field is at most each region's size inside it, graded at
     /// `size_growth` outside ([`size_regions`]; none by default).
     pub regions: Vec<size_regions::Region>,
+    /// Told each phase as it starts (`fill: Delaunay`, `fill: recovery`, `fill: refinement
+    /// points` with the points inserted so far, `fill: improvement`; no total is known).
+    pub progress: strata_mesh::progress::Progress,
 }
 
 impl Default for TetParams {
@@ -234,6 +237,7 @@ impl Default for TetParams {
             short_edge_ratio: 0.2,
             verify: true,
             regions: Vec::new(),
+            progress: strata_mesh::progress::Progress::default(),
         }
     }
 }
@@ -407,6 +411,7 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         ]);
     }
     let t = Instant::now();
+    params.progress.report("fill: Delaunay", 0, 0);
     // the bulk kernel of `delaunay()`: the symbolic perturbation is keyed by these ids, so the
     // triangulation is the same unique (perturbed) Delaunay one the incremental kernel builds
     let (mut tds, mut ins) = delaunay::delaunay_with_stats(&pts)?;
@@ -416,6 +421,7 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
     let tris: Vec<[u32; 3]> = surface.tris.iter().map(|t| [t[0].0, t[1].0, t[2].0]).collect();
     let cons = recover::Constraints::new(tris);
     let t = Instant::now();
+    params.progress.report("fill: recovery", 0, 0);
     let max_steiner = params.max_steiner.unwrap_or(surface.tris.len() / 10 + 100);
     let stats = {
         let mut rec = recover::Recovery::new(&mut tds, &cons, max_steiner);
@@ -438,6 +444,7 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
 
     let t = Instant::now();
     if params.quality {
+        params.progress.report("fill: improvement", 0, 0);
         improve::improve(&mut tds, &cons, n_surf + 8, &mut ins)?;
     }
     tm.improve = t.elapsed().as_secs_f64();

@@ -864,6 +864,7 @@ pub fn refine(
             }
         }
         // stop when only the stubborn (always too close) candidates are left
+        params.progress.report("fill: refinement points", added as u64, 0);
         if inserted == 0 || added >= budget_pts || (round >= 4 && inserted * 200 < cand.len()) {
             break;
         }

@@ -54,6 +54,9 @@ pub struct MeshParams {
     pub wake: Option<Wake>,
     /// Remesh the walls before anything else (`--remesh`); `None`: keep the input's triangles.
     pub remesh: Option<RemeshRequest>,
+    /// Told when the merge and the check start (the layers and the fill report through
+    /// `layers.progress` and `tet.progress`).
+    pub progress: strata_mesh::progress::Progress,
 }
 
 /// What `--remesh [H]` asks for.
@@ -484,6 +487,7 @@ pub fn mesh(prepared: &PreparedSurface, params: &MeshParams) -> Result<MeshOutpu
     timings.push(("tet", t_tet));
 
     let t = Instant::now();
+    params.progress.report("merge", 0, 0);
     let mut merged = std::mem::take(&mut lay.mesh);
     // Domain points past the cap's are the farfield's: give them ids in the merged mesh.
     let cap_len = lay.cap.points.len();
@@ -522,6 +526,7 @@ pub fn mesh(prepared: &PreparedSurface, params: &MeshParams) -> Result<MeshOutpu
     timings.push(("merge", t.elapsed().as_secs_f64()));
 
     let t = Instant::now();
+    params.progress.report("check", 0, 0);
     let check = volume_check(&merged);
     timings.push(("check", t.elapsed().as_secs_f64()));
     if !check.is_valid() {
