@@ -156,6 +156,9 @@ pub struct MeshArgs {
     /// Case file (TOML) with the same keys as the flags; flags win.
     #[arg(long, value_name = "case.toml")]
     pub config: Option<PathBuf>,
+    /// Per-patch layer settings, from the case file's `[patch."NAME"]` sections.
+    #[arg(skip)]
+    pub patch_rules: Vec<strata::patches::PatchRule>,
 }
 
 /// `strata layers`.

@@ -268,6 +268,7 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
             farfield: farfield(a.farfield.as_deref())?,
             roles: roles(&a.layers),
             progress: Default::default(),
+            patch_rules: a.patch_rules.clone(),
         };
         Ok((params, write_options(&a.out)?))
     };
@@ -599,6 +600,15 @@ struct CaseFile {
     refine: Option<Vec<String>>,
     remesh: Option<RemeshKey>,
     wake: Option<WakeKeys>,
+    patch: Option<std::collections::BTreeMap<String, PatchKeys>>,
+}
+
+/// A `[patch."NAME"]` section of a case file (`NAME` a glob).
+#[derive(serde::Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct PatchKeys {
+    layers: Option<u32>,
+    first_height: Option<f64>,
 }
 
 /// The `[wake]` section of a case file.
@@ -672,6 +682,15 @@ fn apply_case_file(path: &Path, a: &mut MeshArgs) -> Result<()> {
     if a.refine.is_empty() {
         a.refine = c.refine.unwrap_or_default();
     }
+    a.patch_rules = c
+        .patch
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(pattern, k)| strata::patches::PatchRule {
+            pattern,
+            stack: strata::patches::PatchStack { layers: k.layers, first_height: k.first_height },
+        })
+        .collect();
     if let (None, Some(w)) = (&a.wake, c.wake) {
         a.wake = Some(format!("{},{},{}", w.axis, w.length, w.half_angle));
         a.wake_size = a.wake_size.or(w.size);

@@ -113,3 +113,46 @@ fn tet_takes_refine_regions() {
     let (h, n) = mean_tet_edge_in(&m, [2.0, -0.4, -0.4], [3.0, 0.4, 0.4]);
     assert!(n > 20 && (h - 0.15).abs() < 0.3 * 0.15, "{h} over {n}");
 }
+
+/// `[patch."NAME"]` sections: a glob picks the patch, `layers = 0` leaves it without layers
+/// (the report lists the settings); a pattern matching no patch is refused, naming the patches.
+#[test]
+fn case_file_patch_sections() {
+    use strata::mesh::{BoundaryKind, FaceId, Patch, PatchId};
+    let d = tempfile::tempdir().unwrap();
+    let mut s = strata::mesh::shapes::box_surface([0.0; 3], [1.0; 3], 4);
+    s.patches = vec![Patch::new("body", BoundaryKind::Wall), Patch::new("wing_tip", BoundaryKind::Wall)];
+    for f in 0..s.tris.len() {
+        if s.tri_points(FaceId::from_idx(f)).iter().all(|p| p[2] == 1.0) {
+            s.tri_patch[f] = PatchId::from_idx(1);
+        }
+    }
+    let input = d.path().join("two.stl");
+    strata_io::write_surface(&input, &s, &Default::default()).unwrap();
+    let (out, rep, case) = (d.path().join("m.vtu"), d.path().join("r.json"), d.path().join("case.toml"));
+    std::fs::write(&case, "first_height = 2e-3\nlayers = 6\n[patch.\"wing_*\"]\nlayers = 0\n").unwrap();
+    let args = |c: &std::path::Path| {
+        vec![
+            "mesh".to_string(),
+            input.display().to_string(),
+            "-o".into(),
+            out.display().to_string(),
+            "--config".into(),
+            c.display().to_string(),
+            "--report".into(),
+            rep.display().to_string(),
+            "--quiet".into(),
+        ]
+    };
+    let a = args(&case);
+    run(&a.iter().map(String::as_str).collect::<Vec<_>>()).unwrap();
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    assert_eq!(r["params"]["patch_settings"][0]["pattern"], "wing_*", "{}", r["params"]);
+    assert_eq!(r["params"]["patch_settings"][0]["stack"]["layers"], 0);
+    assert_eq!(r["layers"]["min_layers"], 0);
+    std::fs::write(&case, "[patch.\"nacelle\"]\nlayers = 3\n").unwrap();
+    let a = args(&case);
+    let e = run(&a.iter().map(String::as_str).collect::<Vec<_>>()).unwrap_err();
+    let msg = format!("{e:#}");
+    assert!(msg.contains("nacelle") && msg.contains("body, wing_tip"), "{msg}");
+}

@@ -236,6 +236,13 @@ pub fn generate_layers_with_limits(
     }
     let rp = params.resolve(surface, walls)?;
     let mut front = build_front_in_locality_order(surface, walls, rp.first_height)?;
+    if !params.vertex_first_height.is_empty() {
+        for i in 0..front.num_nodes() {
+            if let Some(&h) = params.vertex_first_height.get(front.node_base[i].idx()) {
+                front.node_h0[i] = h;
+            }
+        }
+    }
     let mut mesh =
         VolumeMesh { points: surface.points.clone(), patches: surface.patches.clone(), ..Default::default() };
     for (t, p) in surface.tris.iter().zip(&surface.tri_patch) {

@@ -33,6 +33,9 @@ pub struct LayerParams {
     pub tuning: LayerTuning,
     /// Called at the start of every layer (`"layers"`, layers done, layers asked for).
     pub progress: Progress,
+    /// Per surface vertex: its first-layer height, replacing `h0` there (per-patch settings;
+    /// the gap rule may still lower it). Empty: `h0` everywhere.
+    pub vertex_first_height: Vec<f64>,
 }
 
 impl Default for LayerParams {
@@ -45,6 +48,7 @@ impl Default for LayerParams {
             transition_ratio: 1.0,
             tuning: LayerTuning::default(),
             progress: Progress::default(),
+            vertex_first_height: Vec::new(),
         }
     }
 }
@@ -189,6 +193,9 @@ impl LayerParams {
             if !(h.is_finite() && h > 0.0) {
                 return Err(bad("first_height", h, "must be finite and > 0"));
             }
+        }
+        if let Some(&h) = self.vertex_first_height.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
+            return Err(bad("vertex_first_height", h, "must be finite and > 0"));
         }
         if !(self.growth.is_finite() && self.growth >= 1.0) {
             return Err(bad("growth", self.growth, "must be finite and >= 1"));

@@ -13,6 +13,7 @@ pub mod features;
 pub mod flow;
 pub mod info;
 pub mod merge;
+pub mod patches;
 pub mod pipeline;
 pub mod plots;
 pub mod sizing;

@@ -57,6 +57,8 @@ pub struct MeshParams {
     /// Told when the merge and the check start (the layers and the fill report through
     /// `layers.progress` and `tet.progress`).
     pub progress: strata_mesh::progress::Progress,
+    /// Per-patch layer settings (case file `[patch."NAME"]`), in file order.
+    pub patch_rules: Vec<crate::patches::PatchRule>,
 }
 
 /// What `--remesh [H]` asks for.
@@ -452,12 +454,13 @@ pub fn mesh(prepared: &PreparedSurface, params: &MeshParams) -> Result<MeshOutpu
     // non-wall input triangles — and the farfield when the input has none). A cap face the fill
     // cannot recover lowers the layer limit of its columns by one and the layers are marched
     // again, at most MAX_FILL_RETRIES times.
-    let mut limits: Vec<u32> = Vec::new();
+    let (limits_by_patch, layer_params) = patch_layer_settings(prepared, params)?;
+    let mut limits: Vec<u32> = limits_by_patch;
     let mut attempt = 0;
     let (mut t_layers, mut t_tet) = (0.0, 0.0);
     let (mut lay, domain, c, tet) = loop {
         let t = Instant::now();
-        let lay = strata_layers::generate_layers_with_limits(s, &walls, &params.layers, &limits)
+        let lay = strata_layers::generate_layers_with_limits(s, &walls, &layer_params, &limits)
             .map_err(|e| layer_failure(e, s, &warnings))?;
         t_layers += t.elapsed().as_secs_f64();
         let t = Instant::now();
@@ -536,6 +539,22 @@ pub fn mesh(prepared: &PreparedSurface, params: &MeshParams) -> Result<MeshOutpu
         return Err(f);
     }
     Ok(MeshOutput { mesh: merged, check, layers: lay, tet, timings, warnings })
+}
+
+/// The per-vertex layer limits and the layer parameters with per-vertex first heights that
+/// `params.patch_rules` give on the prepared surface ([`crate::patches`]).
+fn patch_layer_settings(prepared: &PreparedSurface, params: &MeshParams) -> Result<(Vec<u32>, LayerParams), Failure> {
+    let mut lp = params.layers.clone();
+    if params.patch_rules.is_empty() {
+        return Ok((Vec::new(), lp));
+    }
+    let s = &prepared.surface;
+    let walls = wall_mask(s);
+    let per = crate::patches::resolve("case file [patch] sections", s, &params.patch_rules)
+        .map_err(|e| Failure::new(Stage::Params, e))?;
+    let h0 = lp.resolve(s, &walls).map_err(|e| layer_failure(e, s, &prepared.warnings))?.first_height;
+    lp.vertex_first_height = crate::patches::vertex_first_heights(s, &walls, &per, h0);
+    Ok((crate::patches::vertex_layer_limits(s, &walls, &per), lp))
 }
 
 /// A failure of the layer stage on surface `s`: the elements it names, the input marked.
@@ -741,6 +760,7 @@ pub fn mesh_report(
     params["size_growth"] = json!(params_in.tet.size_growth);
     params["refinement_regions"] = json!(params_in.tet.regions.len());
     params["wake"] = json!(params_in.wake);
+    params["patch_settings"] = json!(params_in.patch_rules);
     if let Some(r) = remesh {
         params["remesh_target_edge"] = json!(r.stats.target_edge);
     }
