@@ -65,6 +65,10 @@ pub struct LayerFlags {
     /// many times the local front spacing (default 1; `inf` disables the rule).
     #[arg(long = "transition-ratio", value_name = "T", allow_hyphen_values = true)]
     pub transition_ratio: Option<f64>,
+    /// Multi-normals at sharp convex ridges and corners: several columns per wall node, with
+    /// fan cells between them (`on` or `off`; default: the library's).
+    #[arg(long, value_name = "on|off")]
+    pub fans: Option<Switch>,
     /// Patches that are viscous walls (comma-separated names; default: every patch that is not
     /// symmetry or farfield).
     #[arg(long, value_delimiter = ',', value_name = "P,..")]
@@ -81,6 +85,22 @@ pub struct LayerFlags {
     /// Without H: equilateral triangles of the walls' area, as many as the input has.
     #[arg(long, value_name = "H", num_args = 0..=1)]
     pub remesh: Option<Option<f64>>,
+}
+
+/// An on/off flag value.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Switch {
+    /// Enabled.
+    On,
+    /// Disabled.
+    Off,
+}
+
+impl Switch {
+    /// Whether the switch is on.
+    pub fn is_on(self) -> bool {
+        self == Switch::On
+    }
 }
 
 /// Output flags shared by the writing commands.

@@ -18,7 +18,7 @@ use strata::sizing::Wake;
 use strata::tet::TetParams;
 use strata::Error;
 
-use crate::args::{LayerFlags, LayersArgs, MeshArgs, OutputFlags, RemeshArgs, TetArgs};
+use crate::args::{LayerFlags, LayersArgs, MeshArgs, OutputFlags, RemeshArgs, Switch, TetArgs};
 use crate::pictures;
 use crate::Outcome;
 
@@ -130,6 +130,9 @@ fn layer_params(f: &LayerFlags) -> Result<(LayerParams, Stack)> {
     }
     if let Some(t) = f.transition_ratio {
         p.transition_ratio = t;
+    }
+    if let Some(s) = f.fans {
+        p.tuning.fans = s.is_on();
     }
     p.validate().context("boundary-layer parameters")?;
     Ok((p, stack))
@@ -556,6 +559,7 @@ struct CaseFile {
     layers: Option<u32>,
     gap_fraction: Option<f64>,
     transition_ratio: Option<f64>,
+    fans: Option<bool>,
     farfield: Option<String>,
     size_growth: Option<f64>,
     max_steiner: Option<usize>,
@@ -616,6 +620,9 @@ fn apply_case_file(path: &Path, a: &mut MeshArgs) -> Result<()> {
     l.layers = l.layers.or(c.layers);
     l.gap_fraction = l.gap_fraction.or(c.gap_fraction);
     l.transition_ratio = l.transition_ratio.or(c.transition_ratio);
+    if l.fans.is_none() {
+        l.fans = c.fans.map(|on| if on { Switch::On } else { Switch::Off });
+    }
     if l.wall.is_empty() {
         l.wall = c.wall.unwrap_or_default();
     }

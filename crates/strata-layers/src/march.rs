@@ -139,7 +139,7 @@ pub(crate) fn march(
             dirty_face.resize(nf, false);
         }
         // first layer: the fans' interior columns are placed, not directed (crate::fans)
-        let fan1 = if m == 1 { fans.as_deref_mut() } else { None };
+        let (fan1, fans_later) = if m == 1 { (fans.as_deref_mut(), None) } else { (None, fans.as_deref()) };
         // caller's per-node limits (indexed by surface vertex): a node at its limit stops
         if !limits.is_empty() {
             for i in 0..nn {
@@ -169,6 +169,9 @@ pub(crate) fn march(
             break;
         }
         FrontGeometry::compute_for_layer(front, &mut geo, t.flat_angle_deg);
+        if let Some(fr) = fan1.as_deref().or(fans_later) {
+            fr.fan_spacing(&mut geo.spacing);
+        }
         // Class and direction per node: a pure function of the front and its geometry.
         // A node whose direction is its mean normal, found by the geometry pass, takes it in a
         // plain loop: a flat node with that mean visible (the usual case), and a node that is

@@ -650,9 +650,10 @@ fn fans_json(f: &strata_layers::fans::FanStats) -> Value {
     let layers = |(n, min, mean): (usize, u32, f64)| json!({"vertices": n, "min_layers": min, "mean_layers": mean});
     json!({
         "fan_vertices": f.fan_vertices,
+        "fan_corners": f.fan_corners,
         "fan_nodes": f.fan_nodes,
         "fan_strips": f.fan_strips,
-        "cells": {"tet": f.fan_tets, "pyramid": f.fan_pyramids, "prism": f.fan_prisms},
+        "cells": {"tet": f.fan_tets, "corner_tet": f.fan_corner_tets, "pyramid": f.fan_pyramids, "prism": f.fan_prisms},
         "tet_min_dihedral_deg": f.fan_min_dihedral_deg,
         "tet_mean_min_dihedral_deg": f.fan_mean_min_dihedral_deg,
         "prism_min_scaled_aspect_ratio": f.fan_prism_min_rho,

@@ -1,0 +1,801 @@
+//! Multi-normals (fans) at sharp convex ridges and corners (algorithms.md §3; Ye et al. 2020
+//! §4.2 and their ref. [34]; Aubry & Löhner, "Generation of viscous grids at ridges and
+//! corners", IJNME 2009; the consistent prism splitting of Dompierre, Labbé, Vallet,
+//! Camarero, "How to subdivide pyramids, prisms and hexahedra into tetrahedra", IMR 1999).
+//!
+//! # When (§3.1)
+//!
+//! A wall edge is a *ridge edge* when it is convex (the far vertex of one face lies strictly
+//! below the other face's plane, exact `orient3d`) and its fluid angle exceeds
+//! `LayerTuning::fan_ridge_angle_deg` (φ_fan, 240° by default: a box edge has 270°, a sharp
+//! trailing edge about 345°). The trigger is geometric only, so every node along a ridge
+//! curve decides alike. A node with exactly two ridge edges whose faces, split at them into
+//! two groups (§3.2), each admit a visible direction with the visibility margin, and whose
+//! group directions are less than [`MAX_FAN_ANGLE_DEG`] apart, is a fanned *ridge* node. A
+//! node with three or more ridge edges (a box corner, the corner where a sharp trailing edge
+//! meets a flat tip) whose faces, split at them into runs, each admit a visible direction,
+//! with neighbouring runs less than [`MAX_FAN_ANGLE_DEG`] apart and a star-shaped polygon of
+//! directions (see *Corners*), is a fanned *corner*. Nodes with one ridge edge (a ridge that
+//! ends on a smooth part of the wall) and nodes that could not be fanned keep one column;
+//! they close the fans of their fanned neighbours (see *Ridge ends*).
+//!
+//! # Normals (§3.2–§3.3)
+//!
+//! A fanned ridge node owns `K + 1` columns: `d_0` (its node before the split) grows on the
+//! faces of group 0 (the group of its lowest-numbered face), `d_K` on those of group 1, and
+//! the `K − 1` interior columns grow along `slerp(d_0, d_K, t / K)`. `d_0` and `d_K` are the
+//! layer loop's ordinary directions of the two half-manifolds (most-normal normal, smoothing
+//! among their own neighbours). `K = ⌈angle / fan_step_deg⌉ ≥ 2` is the largest over the
+//! ridge curve (the ridge edges joined at fanned ridge nodes, with the arcs of the corners at
+//! its ends), so neighbouring fans match. All columns of a fanned node take the smallest
+//! first-layer step of its group columns, unshortened by α (§3.3), and they move or stop
+//! together in the first layer.
+//!
+//! # First-layer cells (§3.3)
+//!
+//! On a ridge edge `(u, w)` (traversed `u → w` by face `F_L`, whose side is `t = 0`), the
+//! first layer builds for `t = 0 … K − 1` the sideways prism `(u, u_t, u_{t+1} | w, w_t,
+//! w_{t+1})`, written with its *low end* first (the end whose lateral quads `Q_t = (u, w, w_t,
+//! u_t)` take their diagonal from its base vertex: the end with one column if there is one,
+//! else the end with the smaller vertex id, i.e. the smallest global index of `Q_t`). In that
+//! numbering (`strata_mesh::cell::PRISM`, base corners 0 and 3):
+//!
+//! * the end prisms keep the quad they share with the wall prism of `F_L` (t = 0) or `F_R`
+//!   (t = K − 1) as a pyramid base: keeping face `(0,1,4,3)` gives the pyramid
+//!   `(0,3,4,1; 5)` and the tet `(0,1,2,5)`, keeping `(2,0,3,5)` gives `(2,5,3,0; 4)` and
+//!   `(0,1,2,4)`; the outer quad's diagonal is then forced through the apex;
+//! * interior prisms become three tets, `(0,3,4,5)` and the two on the outer quad `(1,2,5,4)`,
+//!   whose diagonal starts at its vertex with the smallest global index (node order is point
+//!   order in a layer). The three diagonals of every prism never form a cycle (two meet at
+//!   corner 0), so each split is a valid one (Dompierre et al.).
+//!
+//! The triangles `(u, u_t, u_{t+1})` are shared by the two ridge edges of a fanned ridge node
+//! (or by a ridge edge and the corner tets, see *Corners*), and the halves of the outer quads
+//! become front faces (oriented like the outer quad, away from the wall). From the second
+//! layer on they are ordinary front faces: ordinary prisms, the same checks, the same
+//! criterion 4. Every cell is checked by exact `orient3d` on its sub-tetrahedra; a fan whose
+//! cells are not all valid stops its node (all of its columns), and a stopped column
+//! collapses the cells it is part of: a cell point is a *key*, the base vertex for a corner
+//! that does not move, and a cell with repeated keys keeps its distinct part (a pyramid with
+//! one collapsed base edge is the tet of the other corners, anything flatter is dropped, as
+//! are front faces with a repeated corner).
+//!
+//! # Corners (§3.2 step 5, §3.3 "Corner fan")
+//!
+//! At a corner `c` with `r ≥ 3` ridge edges, the faces in cyclic order split at the ridge
+//! edges into `r` runs; run `j` grows on its own group column `g_j` (run 0 keeps the node),
+//! directed by the layer loop like any node on its run's faces. The ridge edge between runs
+//! `j` and `j + 1` carries a strip like any other, whose row at `c` is `g_j`, the `K_e − 1`
+//! columns along `slerp(g_j, g_{j+1}, t / K_e)` and `g_{j+1}` (`K_e` the K of that edge's
+//! ridge curve). These rows, one after the other, bound a spherical polygon of directions
+//! (the Gauss image of the convex corner, its edges great-circle arcs); a centre column `m`,
+//! along the normalised mean of the polygon's directions, triangulates it as a star: the
+//! corner tets `(c, m', p_j', p_{j+1}')` for consecutive polygon columns `p_j`, counter-
+//! clockwise seen from the fluid. Their faces `(c, m', p_j')` are shared by neighbouring
+//! corner tets, their faces `(c, p_j', p_{j+1}')` are the end triangles of the strips, and
+//! their outer faces `(m', p_j', p_{j+1}')` become front. All columns march the same height
+//! `h`, so a corner tet is positive exactly when `det(m, p_j, p_{j+1}) > 0`: the plan takes a
+//! corner only when its polygon of planned directions is star-shaped around its mean in
+//! that sense (exact `orient3d` on the directions), which holds for the convex Gauss image of
+//! a convex corner; the first layer checks every corner tet at its images (exact
+//! `orient3d`), and a corner whose tets are not all valid stops whole.
+//!
+//! # Ridge ends
+//!
+//! A ridge edge with one fanned end `w` and one single-column end `s` (a ridge end, or a node
+//! that could not be fanned) is the same strip with all of `s`'s fan points equal to its one
+//! column `s'`: the strip's low end is `s`, the end prisms collapse to the pyramids `(s, w,
+//! w_0', s'; w_1')` and `(…, w_K'; w_{K−1}')`, the interior ones to the tets `(s, w, w_t',
+//! w_{t+1}')` and `(s, s', w_{t+1}', w_t')`, and the front gets the triangles `(s', w_{t+1}',
+//! w_t')`: a closed half-fan around the end node. When `s` does not move the pyramids become
+//! tets and the strip is `K` tets `(s, w, w_t', w_{t+1}')`. From layer 2 on `s` is an ordinary
+//! node whose manifold holds these fan faces.
+//!
+//! # Transition
+//!
+//! A fan column's faces are as narrow as the fan's angular step times the stack height, not
+//! as wide as the wall's triangles, so the isotropic transition rule (a node stops where its
+//! next height exceeds its local front spacing, [`crate::distances`]) measures every fan
+//! column, and every single column closing a fan, by the spacing of its wall vertex on the
+//! unsplit front ([`FanRun::fan_spacing`]).
+//!
+//! # Intersections in the first layer
+//!
+//! The global checks of the first layer ([`crate::intersect`]) run on the front as it was
+//! before the split, each fanned node standing for its fan at its middle column's image (a
+//! corner at its centre column's); from the second layer on the checker is rebuilt on the
+//! front with its fan faces and runs exactly.
+
+mod cells;
+mod plan;
+#[cfg(test)]
+mod tests;
+mod topology;
+
+use strata_mesh::geom::{normalize, sub};
+use strata_mesh::{Csr, FaceId, NodeId, PatchId, SurfaceMesh, VertexId, VolumeMesh};
+
+pub use cells::min_dihedral_deg;
+pub use plan::vertex_classes;
+pub(crate) use topology::rebuild_topology;
+
+use crate::classify::FrontGeometry;
+use crate::front::{Front, NodeState, StopReason};
+use crate::intersect::IntersectionChecker;
+use crate::params::LayerTuning;
+use crate::quality::{pyramid_valid, tet_valid};
+use crate::transition::{Lateral, NOT_MOVING};
+use cells::{prism_cells, prism_faces, prism_keys, slerp, CornerFan, End, FanCell, Key, Strip};
+use topology::retain_nodes;
+
+/// Group directions further apart than this (deg) are not fanned: the slerp between nearly
+/// opposite directions is ill-conditioned (a zero-thickness knife edge).
+pub const MAX_FAN_ANGLE_DEG: f64 = 175.0;
+
+/// Class of a wall vertex by its ridge edges (for the report).
+#[derive(Copy, Clone, PartialEq, Eq, Debug)]
+pub enum RidgeClass {
+    /// No ridge edge.
+    None,
+    /// On a ridge (two ridge edges); fanned or not.
+    Ridge,
+    /// One ridge edge: where a ridge ends on a smoother part of the wall.
+    RidgeEnd,
+    /// Three or more ridge edges.
+    Corner,
+}
+
+/// Summary of the fans of a run (part of [`crate::LayerStats`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FanStats {
+    /// Wall vertices whose fan was built (moved in the first layer), corners included.
+    pub fan_vertices: usize,
+    /// Of those, corners (three or more ridge edges).
+    pub fan_corners: usize,
+    /// Columns of those vertices.
+    pub fan_nodes: usize,
+    /// Ridge edges with fan cells.
+    pub fan_strips: usize,
+    /// First-layer fan tetrahedra (strip and corner tets).
+    pub fan_tets: usize,
+    /// Of those, corner tets.
+    pub fan_corner_tets: usize,
+    /// First-layer fan pyramids.
+    pub fan_pyramids: usize,
+    /// Smallest dihedral angle (deg) of the fan tets and of the pyramids' base splits.
+    pub fan_min_dihedral_deg: f64,
+    /// Mean over the fan cells of their smallest dihedral angle (deg).
+    pub fan_mean_min_dihedral_deg: f64,
+    /// Prisms grown on fan faces (layers 2 and up).
+    pub fan_prisms: usize,
+    /// Smallest ρ of those prisms.
+    pub fan_prism_min_rho: f64,
+    /// Mean ρ of those prisms.
+    pub fan_prism_mean_rho: f64,
+    /// Layers of the wall vertices on ridges (two ridge edges): count, min, mean.
+    pub ridge_layers: (usize, u32, f64),
+    /// The same for ridge ends (one ridge edge).
+    pub ridge_end_layers: (usize, u32, f64),
+    /// The same for corners (three or more ridge edges).
+    pub corner_layers: (usize, u32, f64),
+}
+
+/// The fans of a run: the plan made on the unsplit front, then the state of the first layer.
+pub struct FanRun<'a> {
+    surface: &'a SurfaceMesh,
+    walls: &'a [bool],
+    proximity: f64,
+    /// The front before the split (the first layer's intersection checks run on it).
+    front0: Front,
+    /// Per fanned vertex: all its columns (in the split front), its original node first (a
+    /// ridge fan: `d_0 … d_K`).
+    fan_nodes: Csr<u32>,
+    /// The strip rows (see [`cells::End::Fan`]).
+    rows: Csr<u32>,
+    strips: Vec<Strip>,
+    corners: Vec<CornerFan>,
+    /// Per fanned vertex: its corner (`u32::MAX` for a ridge fan).
+    corner_of: Vec<u32>,
+    /// Per node of the split front: its fanned vertex (`u32::MAX` for none).
+    node_fan: Vec<u32>,
+    /// Per node of the split front: an interior fan column (placed, not directed, in layer 1).
+    interior: Vec<bool>,
+    /// Per node of the split front: the single column at the end of a strip (see *Ridge ends*).
+    end_node: Vec<bool>,
+    /// Per node of the current front: the spacing its transition rule measures (NaN: its own,
+    /// see *Transition*).
+    spacing: Vec<f64>,
+    /// Class of every surface vertex.
+    pub(crate) vertex_class: Vec<RidgeClass>,
+    /// The layer-1 fan cells: tets, pyramids, smallest dihedral, sum of smallest dihedrals,
+    /// cells measured, corner tets.
+    cells: (usize, usize, f64, f64, usize, usize),
+    /// After the first layer: the fan faces (final node ids), for the report.
+    fan_faces: Vec<[u32; 3]>,
+    /// After the first layer: the nodes of built fans (final ids).
+    fan_node_final: Vec<bool>,
+    built_vertices: usize,
+    built_corners: usize,
+    built_strips: usize,
+}
+
+fn tri_normal(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
+    normalize(strata_mesh::geom::cross(sub(b, a), sub(c, a))).unwrap_or([0.0; 3])
+}
+
+/// The normalised sum of unit vectors (`None` when it vanishes).
+fn mean_direction(d: &[[f64; 3]]) -> Option<[f64; 3]> {
+    let mut s = [0.0; 3];
+    for v in d {
+        for k in 0..3 {
+            s[k] += v[k];
+        }
+    }
+    normalize(s)
+}
+
+impl<'a> FanRun<'a> {
+    /// Plans the fans of `front` (the unsplit front, before the first layer) and splits it:
+    /// `None` when no node is fanned (the front is then unchanged).
+    pub fn plan_and_split(
+        surface: &'a SurfaceMesh,
+        walls: &'a [bool],
+        front: &mut Front,
+        t: &LayerTuning,
+    ) -> Option<FanRun<'a>> {
+        let vertex_class = vertex_classes(front, surface.points.len(), t.fan_ridge_angle_deg);
+        let split = plan::plan_and_split(front, t)?;
+        let nn2 = front.num_nodes();
+        let mut node_fan = vec![u32::MAX; nn2];
+        let mut interior = vec![false; nn2];
+        let mut end_node = vec![false; nn2];
+        for s in &split.strips {
+            for e in s.ends {
+                if let End::Single { node } = e {
+                    end_node[node as usize] = true;
+                }
+            }
+        }
+        for fv in 0..split.fan_nodes.num_rows() {
+            let row = split.fan_nodes.row(fv);
+            let corner = split.corner_of[fv];
+            for (t, &n) in row.iter().enumerate() {
+                node_fan[n as usize] = fv as u32;
+                interior[n as usize] = if corner == u32::MAX {
+                    t > 0 && t + 1 < row.len()
+                } else {
+                    !split.corners[corner as usize].groups.contains(&n)
+                };
+            }
+        }
+        // the transition rule's spacing of every fan column and strip end: its vertex's on the
+        // unsplit front
+        let mut geo0 = FrontGeometry::default();
+        FrontGeometry::compute(&split.front0, &mut geo0);
+        let spacing = (0..nn2)
+            .map(|n| {
+                if node_fan[n] != u32::MAX || end_node[n] {
+                    geo0.spacing[split.front0.vertex_node[front.node_base[n].idx()].idx()]
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        Some(FanRun {
+            surface,
+            walls,
+            proximity: t.proximity_factor,
+            front0: split.front0,
+            fan_nodes: split.fan_nodes,
+            rows: split.rows,
+            strips: split.strips,
+            corners: split.corners,
+            corner_of: split.corner_of,
+            node_fan,
+            interior,
+            end_node,
+            spacing,
+            vertex_class,
+            cells: (0, 0, f64::INFINITY, 0.0, 0, 0),
+            fan_faces: Vec::new(),
+            fan_node_final: Vec::new(),
+            built_vertices: 0,
+            built_corners: 0,
+            built_strips: 0,
+        })
+    }
+
+    /// Whether node `i` is an interior fan column in the first layer (it has no faces yet, so
+    /// the tower rule does not apply to it).
+    #[inline]
+    pub fn is_interior(&self, i: usize) -> bool {
+        self.interior.get(i).copied().unwrap_or(false)
+    }
+
+    /// Every layer, after the front geometry: the spacing of the fan columns and of the
+    /// single columns closing a fan is their wall vertex's (module docs, *Transition*).
+    pub fn fan_spacing(&self, spacing: &mut [f64]) {
+        for (s, &f) in spacing.iter_mut().zip(&self.spacing) {
+            if !f.is_nan() {
+                *s = f;
+            }
+        }
+    }
+
+    /// First layer, before the directions: the interior columns take no part in the per-node
+    /// stages (they have no faces); they are parked as stopped and placed by
+    /// [`FanRun::place_interior`].
+    pub fn park(&self, front: &mut Front) {
+        for (i, &b) in self.interior.iter().enumerate() {
+            if b && front.is_active(i) {
+                front.node_state[i] = NodeState::Stopped(StopReason::MaxLayers);
+            }
+        }
+    }
+
+    /// First layer, after the distances: every fan with all group columns active gets its
+    /// interior columns back (a ridge fan along `slerp(d_0, d_K, t / K)`, a corner along the
+    /// slerps of its arcs and its centre along the mean of its polygon), and every column of
+    /// the fan the smallest group step and first height; a fan with a stopped group column
+    /// stops whole.
+    pub fn place_interior(&self, front: &mut Front, dir_min_dot: &mut [f64]) {
+        let mut dirs: Vec<(u32, [f64; 3])> = Vec::new();
+        for fv in 0..self.fan_nodes.num_rows() {
+            let row = self.fan_nodes.row(fv);
+            let groups: &[u32] = match self.corner_of[fv] {
+                u32::MAX => &[row[0], row[row.len() - 1]],
+                c => &self.corners[c as usize].groups,
+            };
+            if groups.iter().all(|&g| front.is_active(g as usize)) {
+                let h = groups.iter().map(|&g| front.node_step[g as usize]).fold(f64::INFINITY, f64::min);
+                let h0 = groups.iter().map(|&g| front.node_h0[g as usize]).fold(f64::INFINITY, f64::min);
+                dirs.clear();
+                match self.corner_of[fv] {
+                    u32::MAX => {
+                        let k = row.len() - 1;
+                        let (d0, d1) = (front.node_dir[row[0] as usize], front.node_dir[row[k] as usize]);
+                        for (t, &n) in row.iter().enumerate().take(k).skip(1) {
+                            dirs.push((n, slerp(d0, d1, t as f64 / k as f64)));
+                        }
+                    }
+                    c => {
+                        let c = &self.corners[c as usize];
+                        let r = c.groups.len();
+                        for (j, arc) in c.arcs.iter().enumerate() {
+                            let d0 = front.node_dir[c.groups[j] as usize];
+                            let d1 = front.node_dir[c.groups[(j + 1) % r] as usize];
+                            let k = arc.len() + 1;
+                            for (t, &n) in arc.iter().enumerate() {
+                                dirs.push((n, slerp(d0, d1, (t + 1) as f64 / k as f64)));
+                            }
+                        }
+                        let poly: Vec<[f64; 3]> = c
+                            .groups
+                            .iter()
+                            .map(|&g| front.node_dir[g as usize])
+                            .chain(dirs.iter().map(|d| d.1))
+                            .collect();
+                        dirs.push((c.center, mean_direction(&poly).unwrap_or(poly[0])));
+                    }
+                }
+                for &(n, d) in &dirs {
+                    let n = n as usize;
+                    front.node_state[n] = NodeState::Active;
+                    front.node_dir[n] = d;
+                    dir_min_dot[n] = 1.0;
+                }
+                for &n in row {
+                    front.node_step[n as usize] = h;
+                    front.node_h0[n as usize] = h0;
+                }
+            } else {
+                let r = groups
+                    .iter()
+                    .find_map(|&n| match front.node_state[n as usize] {
+                        NodeState::Stopped(r) => Some(r),
+                        NodeState::Active => None,
+                    })
+                    .unwrap_or(StopReason::NoVisibleDirection);
+                for &n in row {
+                    front.node_state[n as usize] = NodeState::Stopped(r);
+                }
+            }
+        }
+    }
+
+    /// First layer, after each round of stops: the columns of a fan move or stop together.
+    pub fn sync_stops(
+        &self,
+        front: &mut Front,
+        moving: &mut [bool],
+        img: &mut [[f64; 3]],
+        lat: &mut [Lateral],
+        dirty_face: &mut [bool],
+    ) {
+        for fv in 0..self.fan_nodes.num_rows() {
+            let row = self.fan_nodes.row(fv);
+            if row.iter().all(|&n| moving[n as usize]) || row.iter().all(|&n| !moving[n as usize]) {
+                continue;
+            }
+            let r = row
+                .iter()
+                .find_map(|&n| match front.node_state[n as usize] {
+                    NodeState::Stopped(r) => Some(r),
+                    NodeState::Active => None,
+                })
+                .unwrap_or(StopReason::Quality);
+            for &n in row {
+                let n = n as usize;
+                if moving[n] {
+                    moving[n] = false;
+                    img[n] = front.node_pos[n];
+                    lat[n] = NOT_MOVING;
+                    front.stop(n, r);
+                    for &f in front.node_faces.row(n) {
+                        dirty_face[f as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+
+    /// First layer, in every rebuild pass: the fan cells at the current images; a strip with an
+    /// invalid cell stops its moving fanned ends (their whole fans, see
+    /// [`FanRun::sync_stops`]), or its moving single end when it has no moving fan; a corner
+    /// with an invalid corner tet stops whole.
+    pub fn check_cells(&self, front: &Front, img: &[[f64; 3]], moving: &[bool], stops: &mut Vec<(usize, StopReason)>) {
+        let mut cells = Vec::new();
+        let pos = |k: Key| match k {
+            Key::Base(v) => self.surface.points[v as usize],
+            Key::Node(n) => img[n as usize],
+        };
+        for c in &self.corners {
+            if !c.tets(moving).iter().all(|q| tet_valid(&q.map(pos))) {
+                stops.push((self.fan_nodes.row(c.fv as usize)[0] as usize, StopReason::Inverted));
+            }
+        }
+        for fc in &front.faces {
+            let ends: Vec<usize> = fc.iter().map(|n| n.idx()).filter(|&n| self.end_node[n] && moving[n]).collect();
+            if ends.len() >= 2 {
+                stops.push((ends.iter().copied().max().unwrap_or(0), StopReason::Inverted));
+            }
+        }
+        for s in &self.strips {
+            let mut ok = true;
+            for t in 0..s.k {
+                cells.clear();
+                let p = prism_keys(&self.rows, s, t, moving, &|n| front.node_base[n as usize].0);
+                prism_cells(s, t, &p, &mut cells);
+                ok &= cells.iter().all(|c| match *c {
+                    FanCell::Tet(q) => tet_valid(&q.map(pos)),
+                    FanCell::Pyramid(q) => pyramid_valid(&q.map(pos)),
+                    FanCell::Invalid => false,
+                    FanCell::Dropped => true,
+                });
+            }
+            if ok {
+                continue;
+            }
+            let mut any_fan = false;
+            for e in s.ends {
+                if let End::Fan { fv, .. } = e {
+                    let n0 = self.fan_nodes.row(fv as usize)[0] as usize;
+                    if moving[n0] {
+                        stops.push((n0, StopReason::Inverted));
+                        any_fan = true;
+                    }
+                }
+            }
+            if !any_fan {
+                for e in s.ends {
+                    if let End::Single { node } = e {
+                        if moving[node as usize] {
+                            stops.push((node as usize, StopReason::Inverted));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// First layer: the global intersection checks on the unsplit front (each fanned node at
+    /// its middle column's image); stops map back to every column of the vertex.
+    pub fn check_intersections(
+        &self,
+        checker: &mut IntersectionChecker,
+        img: &[[f64; 3]],
+        moving: &[bool],
+        stops: &mut Vec<(usize, StopReason)>,
+    ) {
+        let nn0 = self.front0.num_nodes();
+        let mut img0 = img[..nn0].to_vec();
+        let mut mov0 = moving[..nn0].to_vec();
+        for fv in 0..self.fan_nodes.num_rows() {
+            let row = self.fan_nodes.row(fv);
+            let mid = match self.corner_of[fv] {
+                u32::MAX => row[row.len() / 2] as usize,
+                c => self.corners[c as usize].center as usize,
+            };
+            img0[row[0] as usize] = img[mid];
+            mov0[row[0] as usize] = moving[mid];
+        }
+        let mut s0 = Vec::new();
+        checker.check_layer(&self.front0, &img0, &mov0, &mut s0);
+        for (n, r) in s0 {
+            match self.node_fan.get(n).copied() {
+                Some(fv) if fv != u32::MAX => {
+                    stops.extend(self.fan_nodes.row(fv as usize).iter().map(|&m| (m as usize, r)))
+                }
+                _ => stops.push((n, r)),
+            }
+        }
+    }
+
+    /// First layer: the wall faces whose cells [`FanRun::commit_cells`] builds (those at a
+    /// moving strip-end column).
+    pub fn owned_faces(&self, front: &Front, moving: &[bool]) -> Vec<bool> {
+        front.faces.iter().map(|fc| fc.iter().any(|n| self.end_node[n.idx()] && moving[n.idx()])).collect()
+    }
+
+    /// The first-layer cell of wall face `fc` at the moving strip-end column `s` (local corner
+    /// `k`): the face's element with every quad on an edge at `s` split by its diagonal from
+    /// `s`'s base vertex (so that it matches the strip tets, see *Ridge ends*): a prism
+    /// becomes the pyramid on the opposite quad with apex `s` and the tet `(s, s', y', z')`, a
+    /// pyramid with `s` on its base the two tets of that diagonal. Valid whenever the element
+    /// is (its validity checks every split).
+    fn end_face_cells(
+        bot: [VertexId; 3],
+        top: [VertexId; 3],
+        mv: [bool; 3],
+        k: usize,
+        mesh: &mut VolumeMesh,
+    ) -> [usize; 2] {
+        use crate::transition::{element, element_kind, Element};
+        match element(element_kind(mv), bot, top) {
+            Some(Element::Prism(_)) => {
+                let (a, b, c) = (k, (k + 1) % 3, (k + 2) % 3);
+                let p = [bot[a], bot[b], bot[c], top[a], top[b], top[c]];
+                mesh.pyramids.push([p[1], p[4], p[5], p[2], p[0]]);
+                mesh.tets.push([p[0], p[3], p[4], p[5]]);
+                [1, 1]
+            }
+            Some(Element::Pyramid(q)) => match (0..4).find(|&i| q[i] == bot[k]) {
+                Some(i) => {
+                    let b = |j: usize| q[(i + j) % 4];
+                    mesh.tets.push([b(0), b(1), b(2), q[4]]);
+                    mesh.tets.push([b(0), b(2), b(3), q[4]]);
+                    [2, 0]
+                }
+                None => {
+                    mesh.pyramids.push(q);
+                    [0, 1]
+                }
+            },
+            Some(Element::Tet(q)) => {
+                mesh.tets.push(q);
+                [1, 0]
+            }
+            None => [0, 0],
+        }
+    }
+
+    /// First layer, after the commit of the wall cells (`front.node_top` holds the new points):
+    /// the fan cells and the cells of the faces of [`FanRun::owned_faces`] (`old_top`: the
+    /// tops before the commit).
+    pub fn commit_cells(&mut self, front: &Front, mesh: &mut VolumeMesh, moving: &[bool], owned: &[bool]) {
+        for (f, fc) in front.faces.iter().enumerate() {
+            if !owned[f] {
+                continue;
+            }
+            let bot = fc.map(|n| front.node_base[n.idx()]);
+            let top = fc.map(|n| front.node_top[n.idx()]);
+            let mv = fc.map(|n| moving[n.idx()]);
+            if let Some(k) = (0..3).find(|&k| self.end_node[fc[k].idx()] && mv[k]) {
+                Self::end_face_cells(bot, top, mv, k, mesh);
+            }
+        }
+        let mut cells = Vec::new();
+        let vid = |k: Key| match k {
+            Key::Base(v) => VertexId(v),
+            Key::Node(n) => front.node_top[n as usize],
+        };
+        let (mut tets, mut pyrs, mut min_d, mut sum_d, mut nd) = (0, 0, f64::INFINITY, 0.0, 0);
+        for s in &self.strips {
+            let mut any = false;
+            for t in 0..s.k {
+                cells.clear();
+                let p = prism_keys(&self.rows, s, t, moving, &|n| front.node_base[n as usize].0);
+                prism_cells(s, t, &p, &mut cells);
+                for c in &cells {
+                    let d = match *c {
+                        FanCell::Tet(q) => {
+                            let v = q.map(vid);
+                            mesh.tets.push(v);
+                            tets += 1;
+                            min_dihedral_deg(&v.map(|x| mesh.points[x.idx()]))
+                        }
+                        FanCell::Pyramid(q) => {
+                            let v = q.map(vid);
+                            mesh.pyramids.push(v);
+                            pyrs += 1;
+                            let p = v.map(|x| mesh.points[x.idx()]);
+                            min_dihedral_deg(&[p[0], p[1], p[2], p[4]]).min(min_dihedral_deg(&[p[0], p[2], p[3], p[4]]))
+                        }
+                        FanCell::Invalid | FanCell::Dropped => continue,
+                    };
+                    any = true;
+                    min_d = f64::min(min_d, d);
+                    sum_d += d;
+                    nd += 1;
+                }
+            }
+            self.built_strips += usize::from(any);
+        }
+        let mut corner_tets = 0;
+        for c in &self.corners {
+            for q in c.tets(moving) {
+                let v = q.map(vid);
+                mesh.tets.push(v);
+                corner_tets += 1;
+                let d = min_dihedral_deg(&v.map(|x| mesh.points[x.idx()]));
+                min_d = f64::min(min_d, d);
+                sum_d += d;
+                nd += 1;
+            }
+        }
+        self.cells = (tets + corner_tets, pyrs, min_d, sum_d, nd, corner_tets);
+    }
+
+    /// After the first layer: a fan that did not move merges back into its first column, the
+    /// other columns go, the fan faces join the front, the topology and the intersection
+    /// checker are rebuilt.
+    pub fn finish_first_layer(&mut self, front: &mut Front, moving: &[bool], checker: &mut IntersectionChecker) {
+        let nn = front.num_nodes();
+        let mut keep = vec![true; nn];
+        let mut merge: Vec<u32> = (0..nn as u32).collect();
+        for fv in 0..self.fan_nodes.num_rows() {
+            let row = self.fan_nodes.row(fv);
+            if moving[row[0] as usize] {
+                self.built_vertices += 1;
+                self.built_corners += usize::from(self.corner_of[fv] != u32::MAX);
+                continue;
+            }
+            for &n in &row[1..] {
+                keep[n as usize] = false;
+                merge[n as usize] = row[0];
+            }
+        }
+        for f in front.faces.iter_mut() {
+            for n in f.iter_mut() {
+                *n = NodeId(merge[n.idx()]);
+            }
+        }
+        // fan faces, keys mapped to nodes: a base key is the vertex's (first) node
+        let mut new_faces: Vec<([u32; 3], PatchId)> = Vec::new();
+        for s in &self.strips {
+            for t in 0..s.k {
+                let p = prism_keys(&self.rows, s, t, moving, &|n| front.node_base[n as usize].0);
+                for tri in prism_faces(s, t, &p).into_iter().flatten() {
+                    let node = |k: Key| match k {
+                        Key::Node(n) => merge[n as usize],
+                        Key::Base(v) => front.vertex_node[v as usize].0,
+                    };
+                    let tn = tri.map(node);
+                    if tn[0] != tn[1] && tn[1] != tn[2] && tn[0] != tn[2] {
+                        new_faces.push((tn, s.patch));
+                    }
+                }
+            }
+        }
+        for c in &self.corners {
+            if !moving[c.center as usize] {
+                continue;
+            }
+            let poly = c.polygon();
+            let n = poly.len();
+            for j in 0..n {
+                let tri = [c.center, poly[j], poly[(j + 1) % n]].map(|x| merge[x as usize]);
+                new_faces.push((tri, c.patch));
+            }
+        }
+        // compact the nodes (order kept: the removed ones never moved, so the points of the
+        // remaining ones stay in node order)
+        let mut new_id = vec![u32::MAX; nn];
+        let mut c = 0u32;
+        for i in 0..nn {
+            if keep[i] {
+                new_id[i] = c;
+                c += 1;
+            }
+        }
+        retain_nodes(front, &keep);
+        let mut spacing = vec![f64::NAN; c as usize];
+        for i in 0..nn {
+            if keep[i] {
+                spacing[new_id[i] as usize] = self.spacing[i];
+            }
+        }
+        self.spacing = spacing;
+        for f in front.faces.iter_mut() {
+            for n in f.iter_mut() {
+                *n = NodeId(new_id[n.idx()]);
+            }
+        }
+        for v in front.vertex_node.iter_mut() {
+            if v.is_some() {
+                *v = NodeId(new_id[v.idx()]);
+            }
+        }
+        self.fan_node_final = vec![false; front.num_nodes()];
+        for fv in 0..self.fan_nodes.num_rows() {
+            let row = self.fan_nodes.row(fv);
+            if moving[row[0] as usize] {
+                for &n in row {
+                    self.fan_node_final[new_id[n as usize] as usize] = true;
+                }
+            }
+        }
+        self.fan_faces.clear();
+        for (tn, patch) in new_faces {
+            let tn = tn.map(|n| new_id[n as usize]);
+            self.fan_faces.push(tn);
+            front.faces.push(tn.map(NodeId));
+            front.face_src.push(FaceId::NONE);
+            front.face_patch.push(patch);
+        }
+        rebuild_topology(front);
+        *checker = IntersectionChecker::new(self.surface, self.walls, front, self.proximity);
+    }
+
+    /// The fan part of the report, after the march (`columns` of the final front's nodes).
+    pub fn stats(&self, front: &Front, points: &[[f64; 3]], columns: &Csr<VertexId>) -> FanStats {
+        let (tets, pyrs, min_d, sum_d, nd, corner_tets) = self.cells;
+        let (mut np, mut min_rho, mut sum_rho) = (0usize, f64::INFINITY, 0.0);
+        for f in &self.fan_faces {
+            let l = f.iter().map(|&n| front.node_layer[n as usize]).min().unwrap_or(0) as usize;
+            for k in 2..=l {
+                let c = |j: usize, kk: usize| points[columns.row(f[j] as usize)[kk].idx()];
+                let p = [c(0, k - 1), c(1, k - 1), c(2, k - 1), c(0, k), c(1, k), c(2, k)];
+                let rho = strata_mesh::quality::prism_scaled_aspect_ratio(&p);
+                np += 1;
+                min_rho = min_rho.min(rho);
+                sum_rho += rho;
+            }
+        }
+        let mut st = class_layers(front, &self.vertex_class);
+        st.fan_vertices = self.built_vertices;
+        st.fan_corners = self.built_corners;
+        st.fan_corner_tets = corner_tets;
+        st.fan_nodes = self.fan_node_final.iter().filter(|&&b| b).count();
+        st.fan_strips = self.built_strips;
+        st.fan_tets = tets;
+        st.fan_pyramids = pyrs;
+        st.fan_min_dihedral_deg = if nd > 0 { min_d } else { 0.0 };
+        st.fan_mean_min_dihedral_deg = if nd > 0 { sum_d / nd as f64 } else { 0.0 };
+        st.fan_prisms = np;
+        st.fan_prism_min_rho = if np > 0 { min_rho } else { 0.0 };
+        st.fan_prism_mean_rho = if np > 0 { sum_rho / np as f64 } else { 0.0 };
+        st
+    }
+}
+
+/// The layers of the ridge, ridge-end and corner vertices (a vertex's layers are the fewest of
+/// its columns).
+pub fn class_layers(front: &Front, class: &[RidgeClass]) -> FanStats {
+    let mut layers = vec![u32::MAX; class.len()];
+    for (n, v) in front.node_base.iter().enumerate() {
+        layers[v.idx()] = layers[v.idx()].min(front.node_layer[n]);
+    }
+    let summary = |c: RidgeClass| {
+        let ls: Vec<u32> =
+            class.iter().zip(&layers).filter(|(k, &l)| **k == c && l != u32::MAX).map(|(_, &l)| l).collect();
+        let n = ls.len();
+        (n, ls.iter().copied().min().unwrap_or(0), ls.iter().map(|&l| l as f64).sum::<f64>() / n.max(1) as f64)
+    };
+    FanStats {
+        ridge_layers: summary(RidgeClass::Ridge),
+        ridge_end_layers: summary(RidgeClass::RidgeEnd),
+        corner_layers: summary(RidgeClass::Corner),
+        ..Default::default()
+    }
+}

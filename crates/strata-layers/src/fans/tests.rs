@@ -1,0 +1,171 @@
+//! Unit tests of the fan constructions.
+
+use super::*;
+use crate::{generate_layers, LayerOutput, LayerParams};
+use strata_mesh::check::check_volume;
+use strata_mesh::shapes::box_surface;
+use strata_mesh::{BoundaryKind, Patch};
+
+fn fan_params(h0: f64, n: u32) -> LayerParams {
+    let mut p = LayerParams { first_height: Some(h0), num_layers: n, ..Default::default() };
+    p.tuning.fans = true;
+    p
+}
+
+/// The layer region (cells, wall triangles under moved columns, every moved cap face) is
+/// a valid, conforming, closed mesh by the strata-mesh checker (exact orient3d on every
+/// sub-tetrahedron), and the cap is a closed, consistently oriented surface.
+fn assert_valid(name: &str, s: &SurfaceMesh, out: &LayerOutput) {
+    let mut m = out.mesh.clone();
+    m.bnd_tris.clear();
+    m.bnd_tri_patch.clear();
+    m.patches.push(Patch::new("cap", BoundaryKind::Farfield));
+    let cap_patch = PatchId((m.patches.len() - 1) as u32);
+    let nw = s.tris.len();
+    for (i, w) in s.tris.iter().enumerate() {
+        let c = out.cap.tris[i];
+        if c != *w {
+            m.bnd_tris.push(*w);
+            m.bnd_tri_patch.push(s.tri_patch[i]);
+            m.bnd_tris.push([c[0], c[2], c[1]]);
+            m.bnd_tri_patch.push(cap_patch);
+        }
+    }
+    for c in &out.cap.tris[nw..nw + out.num_fan_faces] {
+        m.bnd_tris.push([c[0], c[2], c[1]]);
+        m.bnd_tri_patch.push(cap_patch);
+    }
+    let r = check_volume(&m);
+    assert!(r.is_valid(), "{name}: {r}");
+    let cr = strata_mesh::check::check_surface(&out.cap);
+    assert!(cr.is_closed_manifold() && cr.inconsistent_edges.is_empty(), "{name}: cap {cr:?}");
+}
+
+/// A lens: two flat cones of height `h` on the unit circle (`n` points around, `rings`
+/// rings from the axis), base to base: its rim is a closed knife edge of fluid angle
+/// `360° − 2 atan(h)` with no end, and its apexes are smooth enough for one column.
+fn lens(n: usize, rings: usize, h: f64) -> SurfaceMesh {
+    let mut points = vec![[0.0, 0.0, h], [0.0, 0.0, -h]];
+    let ring = |k: usize, i: usize, up: bool| -> u32 {
+        // ring k (1..=rings; `rings` is the rim, shared by both cones)
+        if k == rings {
+            (2 + (rings - 1) * 2 * n + i % n) as u32
+        } else {
+            (2 + ((k - 1) * 2 + usize::from(!up)) * n + i % n) as u32
+        }
+    };
+    for k in 1..rings {
+        for up in [true, false] {
+            let r = k as f64 / rings as f64;
+            let z = if up { h * (1.0 - r) } else { -h * (1.0 - r) };
+            for i in 0..n {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                points.push([r * a.cos(), r * a.sin(), z]);
+            }
+        }
+    }
+    for i in 0..n {
+        let a = std::f64::consts::TAU * i as f64 / n as f64;
+        points.push([a.cos(), a.sin(), 0.0]);
+    }
+    let mut tris = Vec::new();
+    for up in [true, false] {
+        let apex = u32::from(!up);
+        for i in 0..n {
+            // the lower cone is wound the other way round (one orientation for the lens)
+            let mut push = |t: [u32; 3]| tris.push(if up { t } else { [t[0], t[2], t[1]] });
+            push([apex, ring(1, i, up), ring(1, i + 1, up)]);
+            for k in 1..rings {
+                let (a0, a1, b0, b1) = (ring(k, i, up), ring(k, i + 1, up), ring(k + 1, i, up), ring(k + 1, i + 1, up));
+                push([a0, b0, b1]);
+                push([a0, b1, a1]);
+            }
+        }
+    }
+    strata_mesh::shapes::oriented_outward(strata_mesh::shapes::from_indexed(points, &tris))
+}
+
+/// A closed knife edge (fluid angle about 349°): every rim vertex is a fanned ridge node with
+/// K = 6 (a 169° fan in steps of at most 30°), no corner; each strip is two pyramids and
+/// their tets at its ends and three tets per interior prism; the fan faces are the outer
+/// quads' halves. Valid and closed after one layer and after ten.
+#[test]
+fn knife_edge() {
+    let n = 24;
+    let s = lens(n, 3, 0.1);
+    for layers in [1, 10] {
+        let out = generate_layers(&s, &[true], &fan_params(1e-3, layers)).unwrap();
+        let f = &out.stats.fans;
+        assert_valid("lens", &s, &out);
+        assert_eq!((f.fan_vertices, f.fan_corners, f.fan_strips), (n, 0, n), "{f:?}");
+        assert_eq!(f.fan_nodes, n * 7, "{f:?}");
+        assert_eq!((f.fan_pyramids, f.fan_tets, f.fan_corner_tets), (2 * n, (2 + 3 * 4) * n, 0), "{f:?}");
+        assert_eq!(out.num_fan_faces, 2 * 6 * n);
+        assert_eq!(out.stats.full_layer_fraction, 1.0, "{:?}", out.stats.stop_reason_counts);
+        // the strip tets are as flat as the prisms beside them: h0 over the rim edge's length
+        let thin = (1e-3 / (std::f64::consts::TAU / n as f64)).atan().to_degrees();
+        assert!(f.fan_min_dihedral_deg > 0.25 * thin, "{f:?}");
+    }
+}
+
+/// 90° box edges: the 5 inner vertices of each of the 12 edges of a 6 × 6 box are fanned
+/// ridge nodes with K = 3 (90° in steps of at most 30°); every strip between two of them (4
+/// per edge) is 2 pyramids and 2 + 3 tets, with 6 fan faces.
+#[test]
+fn box_edges() {
+    let s = box_surface([0.0; 3], [1.0; 3], 6);
+    let out = generate_layers(&s, &[true], &fan_params(1e-3, 1)).unwrap();
+    let f = &out.stats.fans;
+    assert_valid("box", &s, &out);
+    assert_eq!(f.fan_vertices - f.fan_corners, 60, "{f:?}");
+    // 6 strips per edge: 4 between ridge nodes, 2 between a ridge node and a corner
+    assert_eq!(f.fan_strips, 12 * 6, "{f:?}");
+    assert_eq!(f.fan_pyramids, 2 * 12 * 6, "{f:?}");
+    assert_eq!(f.fan_tets - f.fan_corner_tets, (2 + 3) * 12 * 6, "{f:?}");
+}
+
+/// Box corners: each of the 8 corners is fanned from the spherical triangle of its three
+/// face normals, three arcs of K = 3 around a centre column: 3 group columns, 6 arc columns
+/// and the centre (10 columns), 9 corner tets and 9 fan faces per corner. With the 60 ridge
+/// nodes' 4 columns each, the cap holds 72 strips × 6 + 8 × 9 fan faces. Every wall node
+/// reaches the full count, corners included.
+#[test]
+fn box_corners() {
+    let s = box_surface([0.0; 3], [1.0; 3], 6);
+    for layers in [1, 5] {
+        let out = generate_layers(&s, &[true], &fan_params(1e-3, layers)).unwrap();
+        let f = &out.stats.fans;
+        assert_valid("box", &s, &out);
+        assert_eq!((f.fan_vertices, f.fan_corners), (68, 8), "{f:?}");
+        assert_eq!(f.fan_nodes, 60 * 4 + 8 * 10, "{f:?}");
+        assert_eq!(f.fan_corner_tets, 8 * 9, "{f:?}");
+        assert_eq!(out.num_fan_faces, 72 * 6 + 8 * 9);
+        assert_eq!(f.corner_layers, (8, layers, layers as f64), "{f:?}");
+        assert_eq!(out.stats.full_layer_fraction, 1.0, "{:?}", out.stats.stop_reason_counts);
+    }
+}
+
+/// A sharp trailing edge meeting a flat (blunt) tip: at each trailing-edge–tip corner three
+/// ridges meet (the knife edge, about 164° between its group directions, and the two 90°
+/// tip edges); the corner is fanned from its three runs (upper side, lower side, tip) and
+/// marches on with its neighbours. Every cell valid, the cap closed, all wall nodes at the
+/// full count after 10 layers.
+#[test]
+fn trailing_edge_meets_blunt_tip() {
+    let s = strata_mesh::shapes::naca_wing(24, 6, 1.0, 1.0, 0.0, true);
+    for layers in [1, 10] {
+        let out = generate_layers(&s, &[true], &fan_params(1e-3, layers)).unwrap();
+        let f = &out.stats.fans;
+        assert_valid("wing", &s, &out);
+        // the trailing-edge–tip corners, and at this coarse section the leading edge is a
+        // ridge too, whose tip ends are corners of the same kind
+        assert_eq!(f.fan_corners, 4, "{f:?}");
+        assert_eq!(f.corner_layers, (4, layers, layers as f64), "{f:?}");
+        // every ridge vertex (trailing and leading edges, tip outlines) is fanned
+        assert_eq!(f.fan_vertices, f.ridge_layers.0 + 4, "{f:?}");
+        // the strip tets are as flat as the prisms beside them: h0 over the span station's
+        let thin = (1e-3f64 / (1.0 / 6.0)).atan().to_degrees();
+        assert!(f.fan_min_dihedral_deg > 0.25 * thin, "{f:?}");
+        assert_eq!(out.stats.full_layer_fraction, 1.0, "{:?}", out.stats.stop_reason_counts);
+    }
+}
