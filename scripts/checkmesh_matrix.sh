@@ -3,7 +3,8 @@
 # and prints a row per case: the tet dihedral minimum and count below 5° (strata's report),
 # checkMesh's failed checks (the aspect-ratio check aside: a y+≈1 prism is over 1,000 by
 # design) with max skewness, max non-orthogonality and max aspect ratio.
-# Usage: scripts/checkmesh_matrix.sh [strata-binary]   (needs Debian's openfoam package)
+# Usage: scripts/checkmesh_matrix.sh [strata-binary]   (needs Debian's openfoam package; ONLY=substring,
+#        FLAGS="extra strata mesh flags", e.g. FLAGS="--fans on"; EXTRA="name file h0 layers" adds a case)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 exe=${1:-target/release/strata}
@@ -26,12 +27,13 @@ printf "| case | cells | tet dihedral min ° | tets < 5° | checkMesh failed (be
 for c in "${cases[@]}"; do
   set -- $c
   name=$1 file=$2 h0=$3 nl=$4
+  [ -n "${ONLY:-}" ] && [[ "$name" != *"$ONLY"* ]] && continue
   case=$out/$name
   rm -rf "$case"; mkdir -p "$case/system" "$case/constant"
   printf 'FoamFile { version 2.0; format ascii; class dictionary; object controlDict; }\napplication checkMesh; startFrom startTime; startTime 0; stopAt endTime; endTime 1; deltaT 1; writeControl timeStep; writeInterval 1;\n' > "$case/system/controlDict"
   printf 'FoamFile { version 2.0; format ascii; class dictionary; object fvSchemes; }\nddtSchemes { default steadyState; } gradSchemes { default Gauss linear; } divSchemes { default none; } laplacianSchemes { default Gauss linear corrected; } interpolationSchemes { default linear; } snGradSchemes { default corrected; }\n' > "$case/system/fvSchemes"
   printf 'FoamFile { version 2.0; format ascii; class dictionary; object fvSolution; }\nsolvers {}\n' > "$case/system/fvSolution"
-  if ! timeout ${TIMEOUT:-900} "$exe" mesh "$file" -o "$case/constant/polyMesh" --first-height "$h0" --layers "$nl" --growth 1.2 --quiet --report "$case/report.json" 2> "$case/err"; then
+  if ! timeout ${TIMEOUT:-900} "$exe" mesh "$file" -o "$case/constant/polyMesh" --first-height "$h0" --layers "$nl" --growth 1.2 --quiet ${FLAGS:-} --report "$case/report.json" 2> "$case/err"; then
     printf "| %s | FAILED: %s |\n" "$name" "$(head -c 300 "$case/err" | tr '\n' ' ')"
     continue
   fi

@@ -4,7 +4,8 @@
 # wall nodes at full layers, min layers, the seeds (stops of a node's own, not caused by a
 # neighbour) by reason, the layers reached at trailing-edge, ridge and corner nodes (min/mean,
 # the report's `layers.by_feature`), prism quality beside the paper's thresholds, and time.
-# Usage: scripts/feature_layers_matrix.sh [strata-binary]   (OUT=dir, ONLY=substring, QUICK=0/1, RANS=0/1)
+# Usage: scripts/feature_layers_matrix.sh [strata-binary]   (OUT=dir, ONLY=substring, QUICK=0/1, RANS=0/1,
+#        FLAGS="extra strata layers flags", e.g. FLAGS="--fans on"; TAG=suffix of the output files)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 exe=${1:-target/release/strata}
@@ -41,8 +42,9 @@ for c in "${cases[@]}"; do
       [ "${QUICK:-1}" = 1 ] || continue
       h=$5 n=$6
     fi
-    tag=$name-$setting
-    if ! "$exe" layers "$file" -o "$out/$tag.vtu" --first-height "$h" --layers "$n" --growth 1.2 --quiet \
+    tag=$name-$setting${TAG:-}
+    # shellcheck disable=SC2086  # FLAGS is a list of flags
+    if ! "$exe" layers "$file" -o "$out/$tag.vtu" --first-height "$h" --layers "$n" --growth 1.2 --quiet ${FLAGS:-} \
       --report "$out/$tag.json" 2> "$out/$tag.err"; then
       printf "| %s | %s | %s, %s | FAILED: %s |\n" "$name" "$setting" "$h" "$n" "$(head -c 300 "$out/$tag.err" | tr '\n' ' ')"
       continue

@@ -325,9 +325,9 @@ fn fans_on(mut p: LayerParams) -> LayerParams {
     p
 }
 
-/// Fans on the sharp cube at the README's quick-test and RANS settings: every edge vertex is
-/// fanned, the corners close the fans with one column each, and every wall node (fan columns
-/// included) reaches the full layer count.
+/// Fans on the sharp cube at the README's quick-test and RANS settings: every edge vertex and
+/// every corner is fanned, and every wall node (fan columns included) reaches the full layer
+/// count.
 #[test]
 fn shared_cube_sharp_fans() {
     let Some(p) = shared("analytic/cube_sharp.stl") else { return };
@@ -338,17 +338,17 @@ fn shared_cube_sharp_fans() {
         let f = &out.stats.fans;
         eprintln!("cube h0 {h0}: {f:?}");
         assert!(out.stats.full_layer_fraction >= 0.99, "{}", out.stats.full_layer_fraction);
-        assert!(f.fan_vertices > 0 && f.fan_vertices == f.ridge_layers.0, "{f:?}");
-        assert_eq!(f.corner_layers.0, 8);
+        assert!(f.fan_vertices > 0 && f.fan_vertices - f.fan_corners == f.ridge_layers.0, "{f:?}");
+        assert_eq!((f.corner_layers.0, f.fan_corners), (8, 8));
         assert!(f.ridge_layers.1 + 1 >= n && f.ridge_layers.2 >= 0.99 * n as f64, "{f:?}");
+        assert_eq!(f.corner_layers.1, n, "{f:?}");
     }
 }
 
 /// Fans along the sharp trailing edge of the NACA 0012 wing with flat tips (README quick-test
-/// and RANS settings): the trailing edge is fanned and every cell is valid and conforming, the
-/// cap closed. The trailing-edge–tip corners close the fans with one column, which stops
-/// after a layer or two there (its manifold then holds the 164° fan), and criterion 4 ramps
-/// the layers down around it: the coverage is below the single-normal march's on this case.
+/// and RANS settings): the trailing edge, the tip outlines and the trailing-edge–tip corners
+/// are fanned, every cell is valid and conforming, the cap closed, and the wall nodes reach
+/// the full layer count (corners included).
 #[test]
 fn shared_naca_wing_fans() {
     let Some(p) = shared("analytic/naca0012_wing_blunt.stl") else { return };
@@ -363,7 +363,10 @@ fn shared_naca_wing_fans() {
         check_conformity(&out, &s).unwrap();
         check_cap_closed(&out.cap).unwrap();
         check_layer_jumps(&out, &s).unwrap();
-        // the whole trailing edge (inner vertices) is fanned
-        assert!(f.fan_vertices > 0 && f.fan_vertices == f.ridge_layers.0, "{f:?}");
+        // every ridge vertex and corner is fanned
+        assert!(f.fan_vertices > 0 && f.fan_vertices - f.fan_corners == f.ridge_layers.0, "{f:?}");
+        assert!(f.fan_corners >= 2 && f.fan_corners == f.corner_layers.0, "{f:?}");
+        assert!(out.stats.full_layer_fraction >= 0.99, "{}", out.stats.full_layer_fraction);
+        assert_eq!(f.corner_layers.1, n, "{f:?}");
     }
 }

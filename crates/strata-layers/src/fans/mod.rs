@@ -96,8 +96,9 @@
 //! A fan column's faces are as narrow as the fan's angular step times the stack height, not
 //! as wide as the wall's triangles, so the isotropic transition rule (a node stops where its
 //! next height exceeds its local front spacing, [`crate::distances`]) measures every fan
-//! column, and every single column closing a fan, by the spacing of its wall vertex on the
-//! unsplit front ([`FanRun::fan_spacing`]).
+//! column, and every single column closing a fan, by the larger of its own spacing and that
+//! of its wall vertex on the unsplit front ([`FanRun::fan_spacing`]): the fan's faces widen
+//! with the stack, and once they are wider than the wall's triangles their own spacing holds.
 //!
 //! # Intersections in the first layer
 //!
@@ -313,11 +314,12 @@ impl<'a> FanRun<'a> {
     }
 
     /// Every layer, after the front geometry: the spacing of the fan columns and of the
-    /// single columns closing a fan is their wall vertex's (module docs, *Transition*).
+    /// single columns closing a fan is at least their wall vertex's (module docs,
+    /// *Transition*).
     pub fn fan_spacing(&self, spacing: &mut [f64]) {
         for (s, &f) in spacing.iter_mut().zip(&self.spacing) {
             if !f.is_nan() {
-                *s = f;
+                *s = s.max(f);
             }
         }
     }
