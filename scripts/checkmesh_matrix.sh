@@ -21,7 +21,7 @@ cases=(
   "onera_m6_coarse $g/onera_m6/onera_m6_full_coarse.stl 0.05 20"
   "hemisphere_cylinder $g/hemisphere_cylinder_aft_closure/hemisphere_cylinder_aft_closure_full.stl 1e-3 15"
   "a319_coarse $g/a319_wing_body_tail/a319_coarse.stl 0.5 20"
-  ${EXTRA:-}
+  ${EXTRA:+"$EXTRA"}
 )
 printf "| case | cells | tet dihedral min ° | tets < 5° | checkMesh failed (besides aspect) | max skewness | max non-orth ° | max aspect |\n|---|---|---|---|---|---|---|---|\n"
 for c in "${cases[@]}"; do

@@ -110,7 +110,8 @@ pub struct LayerTuning {
     pub direction_smoothing_period: u32,
     /// Global smoothing iterations of the layers between two full smoothings (at most 10).
     pub direction_smoothing_repair_iters: u32,
-    /// Multi-normals at sharp convex ridges ([`crate::fans`], algorithms.md §3).
+    /// Multi-normals at sharp convex ridges and corners ([`crate::fans`], algorithms.md §3);
+    /// off by default (see the module docs, *Default: off*).
     pub fans: bool,
     /// Fluid angle φ_fan (deg) above which a convex wall edge is a ridge edge for the fans.
     pub fan_ridge_angle_deg: f64,

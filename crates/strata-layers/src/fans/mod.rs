@@ -100,6 +100,25 @@
 //! of its wall vertex on the unsplit front ([`FanRun::fan_spacing`]): the fan's faces widen
 //! with the stack, and once they are wider than the wall's triangles their own spacing holds.
 //!
+//! # Default: off
+//!
+//! `LayerTuning::fans` stays off by default. Measured with `scripts/feature_layers_matrix.sh`
+//! (RANS and quick settings of each geometry's README), fans on reach the full count on the
+//! sharp cube, the generated sharp NACA 0012 wing and the blunt-tip NACA wing (corners
+//! included), but not on aircraft:
+//!
+//! * a ridge that ends on a rounded tip (ONERA M6's trailing edge at the tip: *ridge ends*,
+//!   one ridge edge) keeps one column with a half-fan, which inverts in the second layer
+//!   once its manifold holds the fan faces; criterion 4 then ramps the whole trailing edge
+//!   down (ONERA M6 coarse RANS 98.5 % → 66 %, min layers 30 → 1);
+//! * on A319 fan strips are invalid already in the first layer at the tail's trailing edges
+//!   (ridges whose two group directions are far apart on badly shaped triangles), and the
+//!   fanned vertices stop at layer 0 (A319 coarse RANS 96.7 % → 0 %);
+//! * the prisms grown on fan faces have a low ρ and a high equiangle skewness by their
+//!   shape: a fan face is as wide as the fan's angular step times the stack height and as
+//!   long as a wall edge, so the shares of prisms with ρ < 0.2 and skewness > 0.9 rise on
+//!   every fanned case (sharp NACA quick 6.7 % → 13.4 % and 3.0 % → 10.9 %).
+//!
 //! # Intersections in the first layer
 //!
 //! The global checks of the first layer ([`crate::intersect`]) run on the front as it was
