@@ -33,8 +33,9 @@ pub enum StopReason {
     LayerJump,
     /// §1.2: no visible marching direction exists (and multi-normals are not available yet).
     NoVisibleDirection,
-    /// The node lies on a wall edge shared with a non-wall boundary (symmetry, farfield, ...);
-    /// constrained marching along such boundaries comes with symmetry-plane support.
+    /// The node lies on a wall edge shared with a non-wall boundary that is not planar, or on
+    /// three or more planes (nodes next to planar non-wall patches march in the plane,
+    /// [`crate::planes`]).
     Boundary,
     /// A manifold face of the node is degenerate (zero area).
     DegenerateFace,
@@ -168,7 +169,8 @@ impl Front {
     }
 
     /// Builds the front from the wall triangles (`walls[patch]`), checking the input.
-    /// Nodes on wall edges shared with a non-wall triangle start stopped ([`StopReason::Boundary`]).
+    /// Nodes on wall edges shared with a non-wall triangle start stopped ([`StopReason::Boundary`]);
+    /// [`crate::planes::SlipPlanes::build`] re-activates those that can march in a plane.
     pub fn build(surface: &SurfaceMesh, walls: &[bool], h0: f64) -> Result<Front, LayerError> {
         let np = surface.points.len();
         for (i, p) in surface.points.iter().enumerate() {

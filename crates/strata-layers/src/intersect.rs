@@ -2,9 +2,9 @@
 //! paper's "fast detection of local/global intersection", Ye et al. 2020 §1, §4.3).
 //!
 //! One triangle set with fixed ids for the whole run: the front faces (vertex id = node id) and
-//! the non-wall boundary triangles (symmetry planes included while layers cannot slide along
-//! them yet) (wall vertices mapped to their node, other
-//! vertices after the nodes). Each front face gets the box of its *swept volume* (old face ∪
+//! the non-wall boundary triangles other than the slip planes the layers slide along (those
+//! are checked in 2D, [`crate::planes`]) (wall vertices mapped to their node, other vertices
+//! after the nodes). Each front face gets the box of its *swept volume* (old face ∪
 //! new face) and of the segments of the moving nodes it owns grown by their proximity radius,
 //! each boundary triangle the box of its old and new position: every test below needs a point
 //! of one box in the other. The candidate pairs are the pairs of overlapping boxes. Pairs of
@@ -445,8 +445,9 @@ fn adjacent_pairs(
 }
 
 impl IntersectionChecker {
-    /// Sets up the checker for a front and the non-wall boundary of `surface` (symmetry planes
-    /// included: nodes on them stop, so nothing may cross them).
+    /// Sets up the checker for a front and the boundary triangles of `surface` whose patch has
+    /// `walls[patch] == false` (the caller passes the walls, which are the front, together with
+    /// the slip planes, which are checked in 2D).
     pub fn new(surface: &SurfaceMesh, walls: &[bool], front: &Front, proximity: f64) -> Self {
         let nn = front.num_nodes();
         let mut points = front.node_pos.clone();

@@ -14,15 +14,21 @@
 //! * [`LayerOutput::mesh`]: the layer cells (prisms, pyramids, tets) as a `VolumeMesh`; its
 //!   points are all surface points first (same ids), then the new points; `bnd_tris` are all
 //!   wall triangles with their patches (a wall triangle whose three columns never moved carries
-//!   no cell and is also a cap face);
+//!   no cell and is also a cap face), then the band triangles, and `bnd_quads` the band quads;
 //! * [`LayerOutput::cap`]: the closed surface bounding the rest of the domain for the tet
 //!   fill: first the final front faces, one per wall triangle and in the order of the wall
 //!   triangles in `surface.tris`, with the wall's patch, oriented away from the wall (into
-//!   the remaining fluid); then the non-wall input triangles unchanged. `cap.points ==
+//!   the remaining fluid); then the non-wall input triangles unchanged, except those of the
+//!   slip planes the layers marched in (the re-meshed plane closes the cap, see
+//!   [`LayerOutput::planes`]). `cap.points ==
 //!   mesh.points` (unused points are allowed), so tet vertex ids are mesh point ids
 //!   ([`LayerOutput::compact_cap`] gives a copy without unused points and the id map);
 //! * per-node layer counts and [`StopReason`]s (node `n` grows from `node_vertex[n]`), and
-//!   [`LayerStats`] (coverage, stop-reason counts, cell counts, timings).
+//!   [`LayerStats`] (coverage, stop-reason counts, cell counts, timings);
+//! * [`LayerOutput::planes`]: the slip planes ([`planes`]: planar non-wall patches along
+//!   which the wall nodes next to them marched), each with its band (the layer cells' lateral
+//!   faces on the plane, in `mesh.bnd_quads` / `mesh.bnd_tris` with the plane's patch) and the
+//!   boundary of the plane region the layers leave, for the re-meshing of the plane.
 //!
 //! Parameters: [`LayerParams`] (`first_height` = `--first-height`, `growth` = `--growth`,
 //! `num_layers` = `--layers`, `gap_fraction` = `--gap-fraction`, `transition_ratio`, and
@@ -75,9 +81,10 @@
 //!
 //! # Not yet
 //!
-//! Multi-normals (fans) at sharp convex ridges and corners, symmetry-plane constraints (nodes
-//! on a wall edge shared with a non-wall patch stop with [`StopReason::Boundary`]),
-//! non-manifold walls (baffles). A surface vertex can already own several front nodes in the
+//! Multi-normals (fans) at sharp convex ridges and corners, sliding along curved non-wall
+//! patches (nodes on a wall edge shared with a non-planar non-wall patch stop with
+//! [`StopReason::Boundary`], and criterion 4 ramps the layers up from there), non-manifold
+//! walls (baffles). A surface vertex can already own several front nodes in the
 //! data model ([`Front::node_base`]).
 //!
 //! # Modules
@@ -86,7 +93,7 @@
 //! hill-climbing, visibility), [`smooth`] (weighted Laplacian of directions), [`distances`]
 //! (α, growth, isotropic transition), [`gaps`] (ray-cast gap rule), [`transition`] (prism/pyramid/tet per face),
 //! [`quality`] (exact validity, node-wise ρ), [`intersect`] (global intersection checks),
-//! [`cap`] (the cap surface).
+//! [`cap`] (the cap surface), [`planes`] (slip planes: marching in them, the band).
 #![deny(rustdoc::broken_intra_doc_links)]
 #![warn(missing_docs)]
 // SoA code indexes parallel arrays by node / face number on purpose.
@@ -102,6 +109,7 @@ pub mod gaps;
 pub mod intersect;
 mod march;
 pub mod params;
+pub mod planes;
 pub mod quality;
 pub mod smooth;
 pub mod transition;
@@ -114,6 +122,7 @@ pub use error::LayerError;
 pub use front::{Front, NodeClass, NodeState, StopReason};
 pub use march::LayerTimings;
 pub use params::{LayerParams, LayerTuning, ResolvedParams};
+pub use planes::{Plane, PlaneBand};
 
 /// Summary figures of a run (for the report).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -164,6 +173,9 @@ pub struct LayerOutput {
     pub stats: LayerStats,
     /// The parameters used, defaults filled in.
     pub params_used: ResolvedParams,
+    /// The slip planes the layers marched in (one per planar non-wall patch with a constrained
+    /// node), with their bands; their patches' triangles are not in the cap.
+    pub planes: Vec<PlaneBand>,
 }
 
 impl LayerOutput {
@@ -224,6 +236,10 @@ pub fn generate_layers_with_limits(
     }
     let rp = params.resolve(surface, walls)?;
     let mut front = build_front_in_locality_order(surface, walls, rp.first_height)?;
+    let mut slip = planes::SlipPlanes::build(surface, walls, &mut front);
+    // walls and slip planes: the triangles the checks, the gap rays and the cap leave out
+    let slip_mask = slip.patch_mask(surface.patches.len());
+    let skipped: Vec<bool> = walls.iter().zip(&slip_mask).map(|(w, s)| *w || *s).collect();
     let mut mesh =
         VolumeMesh { points: surface.points.clone(), patches: surface.patches.clone(), ..Default::default() };
     for (t, p) in surface.tris.iter().zip(&surface.tri_patch) {
@@ -233,12 +249,13 @@ pub fn generate_layers_with_limits(
         }
     }
     let mut timings = LayerTimings::default();
-    let mut checker = intersect::IntersectionChecker::new(surface, walls, &front, rp.tuning.proximity_factor);
+    let mut checker = intersect::IntersectionChecker::new(surface, &skipped, &front, rp.tuning.proximity_factor);
     timings.setup = start.elapsed().as_secs_f64();
-    let gap_limited_nodes = march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits);
+    let gap_limited_nodes = march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits, &mut slip);
     let t_finish = Instant::now();
     let columns = columns_from_layers(&front.node_base, &front.node_layer, surface.points.len());
-    let cap = cap::build_cap(surface, walls, &front, &mesh.points);
+    let cap = cap::build_cap(surface, &skipped, &front, &mesh.points);
+    let planes = slip.bands(&front);
     let node_stop: Vec<StopReason> = front
         .node_state
         .iter()
@@ -277,6 +294,7 @@ pub fn generate_layers_with_limits(
         node_stop,
         stats,
         params_used: rp,
+        planes,
     })
 }
 

@@ -27,6 +27,7 @@ use crate::front::{Front, NodeClass, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
+use crate::planes::SlipPlanes;
 use crate::smooth::{reuse_smoothing, smooth_directions_prepared, SmoothScratch};
 use crate::transition::{
     check_face_for_stop, corner_relative_rhos, element, element_kind, lateral, prism_certified_from_laterals, Element,
@@ -100,6 +101,7 @@ pub(crate) fn march(
     checker: &mut IntersectionChecker,
     timings: &mut LayerTimings,
     limits: &[u32],
+    planes: &mut SlipPlanes,
 ) -> usize {
     let mut gap_limited = 0;
     let nn = front.num_nodes();
@@ -152,6 +154,7 @@ pub(crate) fn march(
             break;
         }
         FrontGeometry::compute_for_layer(front, &mut geo, t.flat_angle_deg);
+        planes.node_spacing(front, &mut geo);
         // Class and direction per node: a pure function of the front and its geometry.
         // A node whose direction is its mean normal, found by the geometry pass, takes it in a
         // plain loop: a flat node with that mean visible (the usual case), and a node that is
@@ -238,11 +241,14 @@ pub(crate) fn march(
                 }
             }
         }
+        // nodes on slip planes march in them (algorithms.md §6.1)
+        planes.constrain_directions(front, &geo, &mut dir_min_dot, sin_margin);
         if (m - 1) % t.direction_smoothing_period.max(1) == 0 {
             smooth_directions_prepared(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
         } else {
             reuse_smoothing(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
         }
+        planes.reproject(front, &geo, sin_margin);
         let mut t1 = Instant::now();
         timings.directions += (t1 - t0).as_secs_f64();
         if m == 1 && p.gap_fraction > 0.0 {
@@ -262,6 +268,9 @@ pub(crate) fn march(
             } else {
                 front.node_pos[i]
             };
+        }
+        planes.snap_images(front, &mut img, &moving);
+        for i in 0..nn {
             lat[i] = if moving[i] { lateral(front.node_pos[i], img[i]) } else { NOT_MOVING };
         }
         // Local fixed point: check elements, stop nodes, rebuild.
@@ -299,6 +308,9 @@ pub(crate) fn march(
             timings.elements += (ti - te).as_secs_f64();
             if stops.is_empty() {
                 checker.check_layer(front, &img, &moving, &mut stops);
+                if stops.is_empty() && !planes.is_empty() {
+                    planes.check_band(&mesh.points, front, &img, &moving, &mut stops);
+                }
                 timings.intersections += ti.elapsed().as_secs_f64();
             }
             passes += 1;
@@ -341,7 +353,9 @@ pub(crate) fn march(
         }
         // Commit.
         let tc = Instant::now();
+        planes.before_commit(front);
         commit_cells(front, mesh, &moving, &img, &mut new_top, (p.num_layers - m + 1) as usize, &mut reserved);
+        planes.commit_band(front, mesh, &moving);
         checker.commit_layer(front);
         timings.commit += tc.elapsed().as_secs_f64();
     }

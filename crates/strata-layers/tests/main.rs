@@ -1,6 +1,7 @@
 //! Integration tests of strata-layers on generated and shared geometries.
 
 mod needles;
+mod planes;
 mod support;
 
 use strata_layers::StopReason;
@@ -207,16 +208,18 @@ fn transition_and_criterion_four() {
     assert_eq!(out.stats.full_layer_fraction, 1.0);
 }
 
-/// A wall next to a farfield patch: the border nodes stop (`Boundary`), the farfield
-/// triangles go into the cap unchanged, and the layer region closes with pyramids/tets.
+/// A wall next to a non-planar farfield patch: the border nodes stop (`Boundary`), the
+/// farfield triangles go into the cap unchanged, and the layer region closes with
+/// pyramids/tets. (Along a planar one the layers slide, see `planes`.)
 #[test]
 fn wall_with_non_wall_patch() {
     let mut s = box_surface([0.0; 3], [1.0; 3], 6);
     s.patches.push(Patch::new("far", BoundaryKind::Farfield));
     for (t, p) in s.tris.iter().zip(s.tri_patch.iter_mut()) {
         let z = t.iter().map(|v| s.points[v.idx()][2]).fold(f64::INFINITY, f64::min);
-        if z > 0.999 {
-            *p = PatchId(1); // top side
+        let x = t.iter().map(|v| s.points[v.idx()][0]).fold(f64::INFINITY, f64::min);
+        if z > 0.999 || (x > 0.999 && z > 0.8) {
+            *p = PatchId(1); // top side and the top row of the side x = 1: not planar
         }
     }
     let out = run("mixed", &s, &LayerParams { first_height: Some(1e-3), num_layers: 5, ..Default::default() });

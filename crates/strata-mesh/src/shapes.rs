@@ -439,3 +439,157 @@ mod tests {
         assert_eq!(sharp.points.len() + 2, blunt.points.len());
     }
 }
+
+/// The triangles of the hexagonal disk of `n` rings (ring `i ≥ 1` has `6i` points at angles
+/// `2πj / 6i`, the centre is point 0, ring `i` starts at point `3i(i−1) + 1`), zipped ring to
+/// ring by angle; orientation not fixed.
+fn hex_disk_tris(n: usize) -> Vec<[u32; 3]> {
+    let start = |i: usize| if i == 0 { 0 } else { 3 * i * (i - 1) + 1 };
+    let count = |i: usize| if i == 0 { 1 } else { 6 * i };
+    let mut tris = Vec::new();
+    for i in 1..=n {
+        let (si, so) = (start(i - 1), start(i));
+        let (mi, mo) = (count(i - 1), count(i));
+        let (mut a, mut b) = (0usize, 0usize);
+        // walk both rings once around by angle: inner point a (angle a/mi), outer b (b/mo)
+        while a < mi || b < mo {
+            let next_a = (a + 1) as f64 / mi as f64;
+            let next_b = (b + 1) as f64 / mo as f64;
+            let ia = (si + a % mi) as u32;
+            let ob = (so + b % mo) as u32;
+            if i == 1 || (b < mo && next_b <= next_a) || a >= mi {
+                tris.push([ia, ob, (so + (b + 1) % mo) as u32]);
+                b += 1;
+                if i == 1 && b == mo {
+                    break;
+                }
+            } else {
+                tris.push([ia, ob, (si + (a + 1) % mi) as u32]);
+                a += 1;
+            }
+        }
+    }
+    tris
+}
+
+/// A half sphere of radius 1 about the origin on the side `y ≥ 0`, made from the hexagonal disk
+/// of `n` rings mapped onto it (polar angle from the pole `+y` proportional to the radius), so
+/// that its rim, ring `n`, lies on `y = 0` exactly (the coordinate is set to `0.0`). With
+/// `closed` the flat disk on `y = 0` (the same rings, same rim points) closes it as a second
+/// patch `"symmetry"` of kind [`BoundaryKind::Symmetry`]; without, the surface is open along the
+/// rim. Patch `"wall"` is the curved part. Outward normals; `6n²` triangles per part.
+pub fn half_sphere(n: usize, closed: bool) -> SurfaceMesh {
+    let n = n.max(1);
+    let mut pts: Vec<([f64; 2], usize)> = vec![([0.0, 0.0], 0)];
+    for i in 1..=n {
+        for j in 0..6 * i {
+            let th = std::f64::consts::TAU * j as f64 / (6 * i) as f64;
+            pts.push(([th.cos(), th.sin()], i));
+        }
+    }
+    let lift = |&(c, i): &([f64; 2], usize)| {
+        let phi = std::f64::consts::FRAC_PI_2 * i as f64 / n as f64;
+        let (s, y) = if i == n { (1.0, 0.0) } else { (phi.sin(), phi.cos()) };
+        [s * c[0], y, s * c[1]]
+    };
+    let mut points: Vec<[f64; 3]> = pts.iter().map(lift).collect();
+    let disk = hex_disk_tris(n);
+    let np = points.len() as u32;
+    let rim_start = (3 * n * (n - 1) + 1) as u32;
+    let mut tris: Vec<[VertexId; 3]> = Vec::new();
+    let mut tri_patch = Vec::new();
+    let mut push = |t: [u32; 3], pts: &[[f64; 3]], outward: [f64; 3], patch: u32| {
+        let [a, b, c] = t.map(|v| pts[v as usize]);
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let nrm = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
+        let d = nrm[0] * outward[0] + nrm[1] * outward[1] + nrm[2] * outward[2];
+        let t = if d < 0.0 { [t[0], t[2], t[1]] } else { t };
+        tris.push(t.map(VertexId));
+        tri_patch.push(PatchId(patch));
+    };
+    for t in &disk {
+        let [a, b, c] = t.map(|v| points[v as usize]);
+        let centre = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0];
+        push(*t, &points, centre, 0);
+    }
+    let mut patches = vec![Patch::new("wall", BoundaryKind::Wall)];
+    if closed {
+        // the flat disk: interior points appended, rim points shared
+        let flat: Vec<[f64; 3]> = pts[..rim_start as usize]
+            .iter()
+            .map(|&(c, i)| {
+                let r = i as f64 / n as f64;
+                [r * c[0], 0.0, r * c[1]]
+            })
+            .collect();
+        points.extend_from_slice(&flat);
+        let map = |v: u32| if v < rim_start { np + v } else { v };
+        for t in &disk {
+            push(t.map(map), &points, [0.0, -1.0, 0.0], 1);
+        }
+        patches.push(Patch::new("symmetry", BoundaryKind::Symmetry));
+    }
+    SurfaceMesh { points, tris, tri_patch, patches }
+}
+
+/// `s` and its mirror image about the plane `x[axis] = 0`, welded where points lie on the
+/// plane (coordinate `0.0`): the mirrored triangles are flipped so that the normals keep
+/// pointing outward, and patches listed in `drop` (by index) are left out of both halves.
+pub fn mirrored(s: &SurfaceMesh, axis: usize, drop: &[usize]) -> SurfaceMesh {
+    let mut out = SurfaceMesh { points: s.points.clone(), patches: s.patches.clone(), ..Default::default() };
+    let mut image = vec![u32::MAX; s.points.len()];
+    for (t, p) in s.tris.iter().zip(&s.tri_patch) {
+        if drop.contains(&p.idx()) {
+            continue;
+        }
+        out.tris.push(*t);
+        out.tri_patch.push(*p);
+    }
+    let kept = out.tris.len();
+    for k in 0..kept {
+        let t = out.tris[k];
+        let m = t.map(|v| {
+            let q = s.points[v.idx()];
+            if q[axis] == 0.0 {
+                return v;
+            }
+            if image[v.idx()] == u32::MAX {
+                let mut r = q;
+                r[axis] = -r[axis];
+                image[v.idx()] = out.points.len() as u32;
+                out.points.push(r);
+            }
+            VertexId(image[v.idx()])
+        });
+        out.tris.push([m[0], m[2], m[1]]);
+        out.tri_patch.push(out.tri_patch[k]);
+    }
+    out
+}
+
+#[cfg(test)]
+mod half_sphere_tests {
+    use super::*;
+
+    /// The half sphere is closed with its disk, open without it, its rim exactly on `y = 0`,
+    /// and its mirror is a closed sphere.
+    #[test]
+    fn half_sphere_is_closed_and_its_rim_is_on_the_plane() {
+        for n in [1, 2, 5] {
+            let s = half_sphere(n, true);
+            let r = crate::check::check_surface(&s);
+            assert!(r.is_closed_manifold(), "n {n}: {r:?}");
+            assert!(r.inside_out_components().is_empty());
+            assert_eq!(s.tris.len(), 12 * n * n);
+            let open = half_sphere(n, false);
+            assert!(!crate::check::check_surface(&open).is_closed_manifold());
+            let rim = open.points.iter().filter(|p| p[1] == 0.0).count();
+            assert_eq!(rim, 6 * n);
+            let full = mirrored(&open, 1, &[]);
+            let r = crate::check::check_surface(&full);
+            assert!(r.is_closed_manifold() && r.inside_out_components().is_empty(), "n {n}");
+            assert_eq!(full.tris.len(), 12 * n * n);
+        }
+    }
+}
