@@ -76,6 +76,10 @@ pub struct LayerFlags {
     /// those of a shell that encloses the others.
     #[arg(long = "farfield-patch", value_delimiter = ',', value_name = "P,..")]
     pub farfield_patch: Vec<String>,
+    /// A half model open on this plane (x=V, y=V, z=V, or a,b,c,d for a·x+b·y+c·z+d = 0):
+    /// strata closes it with a symmetry patch and a half farfield box cut at the plane.
+    #[arg(long = "symmetry-plane", value_name = "y=V|a,b,c,d", allow_hyphen_values = true)]
+    pub symmetry_plane: Option<String>,
     /// Remesh the walls first (isotropic triangles of edge length H, projected onto the input;
     /// sharp edges, patch borders and corners kept; farfield and symmetry patches unchanged).
     /// Without H: equilateral triangles of the walls' area, as many as the input has.

@@ -241,8 +241,22 @@ fn remesh_line(file: &str, r: &RemeshSummary) -> String {
     )
 }
 
-fn roles(l: &LayerFlags) -> PatchRoles {
-    PatchRoles { walls: l.wall.clone(), symmetry: l.symmetry.clone(), farfield: l.farfield_patch.clone() }
+fn roles(l: &LayerFlags, farfield: FarfieldSpec) -> Result<PatchRoles> {
+    let symmetry_plane = l
+        .symmetry_plane
+        .as_deref()
+        .map(|p| {
+            strata::symmetry::parse_plane(p)
+                .with_context(|| format!("--symmetry-plane {p}: expected x=V, y=V, z=V or a,b,c,d"))
+        })
+        .transpose()?;
+    Ok(PatchRoles {
+        walls: l.wall.clone(),
+        symmetry: l.symmetry.clone(),
+        farfield: l.farfield_patch.clone(),
+        symmetry_plane,
+        half_farfield: farfield,
+    })
 }
 
 pub(crate) fn mesh(a: MeshArgs) -> Result<Outcome> {
@@ -264,7 +278,7 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
             tet: tet_params(a.size_growth, a.max_steiner, &a.refine)?,
             wake: wake(a.wake.as_deref(), a.wake_size)?,
             farfield: farfield(a.farfield.as_deref())?,
-            roles: roles(&a.layers),
+            roles: roles(&a.layers, farfield(a.farfield.as_deref())?)?,
         };
         Ok((params, write_options(&a.out)?))
     };
@@ -338,8 +352,8 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
     let req = remesh_request(&a.layers, &lp).map_err(params_failure)?;
     let t = Instant::now();
     let s = read_surface(&a.input)?;
-    let (prepared, remeshed) =
-        pipeline::surface_stage(&file, s, &roles(&a.layers), OpenDomain::Farfield, req.as_ref())?;
+    let roles = roles(&a.layers, FarfieldSpec::default()).map_err(params_failure)?;
+    let (prepared, remeshed) = pipeline::surface_stage(&file, s, &roles, OpenDomain::Farfield, req.as_ref())?;
     let t_remesh = remeshed.as_ref().map_or(0.0, |r| r.seconds);
     let t_read = t.elapsed().as_secs_f64() - t_remesh;
     for w in &prepared.warnings {
@@ -349,8 +363,11 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         say(a.out.quiet, &remesh_line(&file, r));
     }
     let t = Instant::now();
-    let lay = strata::layers::generate_layers(&prepared.surface, &pipeline::wall_mask(&prepared.surface), &lp)
+    let mut lay = strata::layers::generate_layers(&prepared.surface, &pipeline::wall_mask(&prepared.surface), &lp)
         .map_err(|e| pipeline::layer_failure(e, &prepared.surface, &prepared.warnings))?;
+    // the slip planes re-meshed around the band close the cap
+    let (_, planes) = strata::symmetry::close_planes(&prepared.surface, &mut lay)
+        .map_err(|e| pipeline::plane_failure(e, &prepared.surface, &lay, &prepared.warnings))?;
     let t_layers = t.elapsed().as_secs_f64();
     let (out, check) = pipeline::layer_region(&prepared.surface, &lay);
     let r = &check.report;
@@ -392,6 +409,7 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         "cells": pipeline::cells_json(&out),
         "points": out.points.len(),
         "layers": pipeline::layers_json(&lay),
+        "symmetry": pipeline::symmetry_json(&prepared, &planes),
         "quality": strata::check::quality_json(&check.quality),
         "timings_s": {"read": t_read, "remesh": t_remesh, "layers": t_layers, "write": t_write, "total": total},
         "warnings": prepared.warnings,
@@ -535,6 +553,7 @@ struct CaseFile {
     max_steiner: Option<usize>,
     wall: Option<Vec<String>>,
     symmetry: Option<Vec<String>>,
+    symmetry_plane: Option<String>,
     farfield_patches: Option<Vec<String>>,
     refine: Option<Vec<String>>,
     remesh: Option<RemeshKey>,
@@ -599,6 +618,7 @@ fn apply_case_file(path: &Path, a: &mut MeshArgs) -> Result<()> {
     if l.farfield_patch.is_empty() {
         l.farfield_patch = c.farfield_patches.unwrap_or_default();
     }
+    l.symmetry_plane = l.symmetry_plane.take().or(c.symmetry_plane);
     if l.remesh.is_none() {
         l.remesh = match c.remesh {
             None | Some(RemeshKey::On(false)) => None,

@@ -13,3 +13,4 @@ mod pipeline;
 mod remesh_cmd;
 mod sizing;
 mod support;
+mod symmetry;

@@ -28,6 +28,7 @@ pub mod check;
 pub mod csr;
 pub mod geom;
 pub mod id;
+pub mod plane;
 pub mod quality;
 pub mod shapes;
 pub mod shells;

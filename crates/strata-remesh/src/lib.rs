@@ -1,7 +1,8 @@
 //! strata-remesh: feature-preserving isotropic remeshing of a closed surface, for users who
 //! want better cells from a poor CAD export (needles, fans). The layers and the fill work
 //! without it. Entry points: [`remesh`] with [`RemeshParams`], [`default_target_edge`],
-//! [`project::hausdorff`].
+//! [`project::hausdorff`]; [`plane::mesh_plane_region`] triangulates a plane region bounded
+//! by given edges (symmetry planes).
 //!
 //! The method is M. Botsch, L. Kobbelt, "A remeshing approach to multiresolution modeling",
 //! SGP 2004 (doi:10.1145/1057432.1057457): for a target edge length `L`, repeat (1) split every
@@ -35,6 +36,7 @@
 
 pub mod corners;
 pub mod flip;
+pub mod plane;
 pub mod project;
 pub mod table;
 

@@ -64,30 +64,45 @@ pub fn build_farfield(lo: [f64; 3], hi: [f64; 3], spec: FarfieldSpec, n: usize) 
 }
 
 /// A closed box surface `[lo, hi]` with `n × n` squares per face, normals pointing **inward**.
-fn box_surface(lo: [f64; 3], hi: [f64; 3], n: usize) -> SurfaceMesh {
-    // Lattice points on the box surface, indexed by (i, j, k) in 0..=n, kept when on a face.
-    let idx = |i: usize, j: usize, k: usize| (i * (n + 1) + j) * (n + 1) + k;
-    let mut map = vec![u32::MAX; (n + 1).pow(3)];
+pub(crate) fn box_surface(lo: [f64; 3], hi: [f64; 3], n: usize) -> SurfaceMesh {
+    box_surface_divisions(lo, hi, [n; 3])
+}
+
+/// A closed box surface `[lo, hi]` with `dims[d]` divisions along axis `d` (each face's squares
+/// split into two triangles along alternating diagonals), normals pointing **inward**. The
+/// points of the faces `x[d] = lo[d]` and `x[d] = hi[d]` have that coordinate exactly.
+pub(crate) fn box_surface_divisions(lo: [f64; 3], hi: [f64; 3], dims: [usize; 3]) -> SurfaceMesh {
+    let dims = dims.map(|n| n.max(1));
+    let [nx, ny, nz] = dims;
+    // Lattice points on the box surface, indexed by (i, j, k), kept when on a face.
+    let idx = |i: usize, j: usize, k: usize| (i * (ny + 1) + j) * (nz + 1) + k;
+    let mut map = vec![u32::MAX; (nx + 1) * (ny + 1) * (nz + 1)];
     let mut points = Vec::new();
-    for i in 0..=n {
-        for j in 0..=n {
-            for k in 0..=n {
-                if i == 0 || i == n || j == 0 || j == n || k == 0 || k == n {
+    for i in 0..=nx {
+        for j in 0..=ny {
+            for k in 0..=nz {
+                if i == 0 || i == nx || j == 0 || j == ny || k == 0 || k == nz {
                     map[idx(i, j, k)] = points.len() as u32;
-                    let t = |a: usize, d: usize| lo[d] + (hi[d] - lo[d]) * a as f64 / n as f64;
+                    let t = |a: usize, d: usize| {
+                        if a == dims[d] {
+                            hi[d]
+                        } else {
+                            lo[d] + (hi[d] - lo[d]) * a as f64 / dims[d] as f64
+                        }
+                    };
                     points.push([t(i, 0), t(j, 1), t(k, 2)]);
                 }
             }
         }
     }
     let mut tris = Vec::new();
-    // For each axis d and side (0 or n), the face's squares. (u, v) are the other two axes in
-    // cyclic order so that u × v = +e_d.
+    // For each axis d and side (0 or dims[d]), the face's squares. (u, v) are the other two
+    // axes in cyclic order so that u × v = +e_d.
     for d in 0..3 {
         let (u, v) = ((d + 1) % 3, (d + 2) % 3);
-        for side in [0, n] {
-            for a in 0..n {
-                for b in 0..n {
+        for side in [0, dims[d]] {
+            for a in 0..dims[u] {
+                for b in 0..dims[v] {
                     let corner = |da: usize, db: usize| {
                         let mut c = [0usize; 3];
                         c[d] = side;
@@ -96,7 +111,7 @@ fn box_surface(lo: [f64; 3], hi: [f64; 3], n: usize) -> SurfaceMesh {
                         VertexId(map[idx(c[0], c[1], c[2])])
                     };
                     let (p00, p10, p11, p01) = (corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1));
-                    // (p00, p10, p11) has normal +e_d; inward is +e_d on side 0, -e_d on side n.
+                    // (p00, p10, p11) has normal +e_d; inward is +e_d on side 0, -e_d on the other.
                     let quad = if side == 0 { [p00, p10, p11, p01] } else { [p00, p01, p11, p10] };
                     if (a + b) % 2 == 0 {
                         tris.push([quad[0], quad[1], quad[2]]);

@@ -14,6 +14,7 @@ pub mod info;
 pub mod merge;
 pub mod pipeline;
 pub mod sizing;
+pub mod symmetry;
 pub mod validate;
 
 pub use error::Error;

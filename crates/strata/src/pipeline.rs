@@ -35,6 +35,11 @@ pub struct PatchRoles {
     /// Patches that are farfield, besides those named `farfield` and those of an outer
     /// boundary ([`crate::domain`]).
     pub farfield: Vec<String>,
+    /// `--symmetry-plane`: the plane an open half model is cut on ([`crate::symmetry`]).
+    pub symmetry_plane: Option<strata_mesh::plane::Plane>,
+    /// The farfield of a half model (cut at its symmetry plane; `box:K` only, see
+    /// [`crate::symmetry::close_half_model`]).
+    pub half_farfield: FarfieldSpec,
 }
 
 /// All parameters of `strata mesh`.
@@ -111,6 +116,8 @@ pub struct PreparedSurface {
     pub domain: Domain,
     /// Messages for the user (flipped shells, patches made farfield, ...).
     pub warnings: Vec<String>,
+    /// The half model closed by strata (half farfield and symmetry plane), if any.
+    pub half_model: Option<crate::symmetry::HalfModel>,
 }
 
 /// Sets patch kinds from the roles (a patch named `farfield`, `far_field` or `far-field` is a
@@ -130,11 +137,29 @@ pub fn prepare_surface(
             elements: Vec::new(),
         });
     }
-    let named = assign_patch_kinds(file, &mut s, roles)?;
-    check_meshable(file, &s)?;
+    let mut named = assign_patch_kinds(file, &mut s, roles)?;
+    let mut warnings = Vec::new();
+    let planes = crate::symmetry::symmetry_planes(file, &mut s, &mut warnings)?;
+    if roles.symmetry_plane.is_none() {
+        // a half model closed by its symmetry patch is checked as given first
+        check_meshable(file, &s)?;
+    }
+    let half_model = crate::symmetry::close_half_model(
+        file,
+        &mut s,
+        &planes,
+        roles.symmetry_plane,
+        roles.half_farfield,
+        FARFIELD_DIVISIONS,
+        &mut warnings,
+    )?;
+    if half_model.is_some() {
+        named.resize(s.patches.len(), true);
+        check_meshable(file, &s)?;
+    }
     let domain = crate::domain::set_up(file, &mut s, &named, open)?;
-    let warnings = domain.warnings.clone();
-    Ok(PreparedSurface { surface: s, domain, warnings })
+    warnings.extend(domain.warnings.iter().cloned());
+    Ok(PreparedSurface { surface: s, domain, warnings, half_model })
 }
 
 /// Remeshes a prepared surface (feature-preserving isotropic remeshing with projection onto
@@ -164,10 +189,13 @@ pub fn remesh_walls(
     };
     let params = RemeshParams { target_edge, min_edge: floor, frozen, ..RemeshParams::default() };
     let out = strata_remesh::remesh(s, &params).map_err(|cause| Error::Remesh { file: file.into(), cause })?;
-    let mut again = prepare_surface(file, out.surface, roles, open)?;
+    // a half model is closed already: its farfield and symmetry plane were kept as they were
+    let again_roles = PatchRoles { symmetry_plane: None, ..roles.clone() };
+    let mut again = prepare_surface(file, out.surface, &again_roles, open)?;
     let mut warnings = prepared.warnings.clone();
     warnings.append(&mut again.warnings);
     again.warnings = warnings;
+    again.half_model = prepared.half_model.clone();
     let summary = RemeshSummary {
         stats: out.stats,
         target_given: req.target_edge.is_some(),
@@ -240,12 +268,6 @@ fn assign_patch_kinds(file: &str, s: &mut SurfaceMesh, roles: &PatchRoles) -> Re
     };
     let ids = |l: &[String]| l.iter().map(find).collect::<Result<Vec<usize>, _>>();
     let (sym, walls, far) = (ids(&roles.symmetry)?, ids(&roles.walls)?, ids(&roles.farfield)?);
-    if !sym.is_empty() {
-        return Err(Error::Params(format!(
-            "{file}: symmetry planes ({}) are not supported by this version of strata",
-            roles.symmetry.join(", ")
-        )));
-    }
     for (i, p) in s.patches.iter_mut().enumerate() {
         let lname = p.name.to_ascii_lowercase();
         p.kind = if sym.contains(&i) {
@@ -428,6 +450,8 @@ pub struct MeshOutput {
     pub timings: Vec<(&'static str, f64)>,
     /// Warnings.
     pub warnings: Vec<String>,
+    /// The slip planes re-meshed around the layers' band.
+    pub planes: Vec<crate::symmetry::PlaneClosure>,
 }
 
 /// Boundary layers, farfield, tetrahedral fill and merge of a prepared surface. A failure
@@ -452,10 +476,11 @@ pub fn mesh(prepared: &PreparedSurface, params: &MeshParams) -> Result<MeshOutpu
     let mut limits: Vec<u32> = Vec::new();
     let mut attempt = 0;
     let (mut t_layers, mut t_tet) = (0.0, 0.0);
-    let (mut lay, domain, c, tet) = loop {
+    let (mut lay, domain, c, tet, (plane_tris, planes)) = loop {
         let t = Instant::now();
-        let lay = strata_layers::generate_layers_with_limits(s, &walls, &params.layers, &limits)
+        let mut lay = strata_layers::generate_layers_with_limits(s, &walls, &params.layers, &limits)
             .map_err(|e| layer_failure(e, s, &warnings))?;
+        let closed = crate::symmetry::close_planes(s, &mut lay).map_err(|e| plane_failure(e, s, &lay, &warnings))?;
         t_layers += t.elapsed().as_secs_f64();
         let t = Instant::now();
         let mut domain = lay.cap.clone();
@@ -466,7 +491,7 @@ pub fn mesh(prepared: &PreparedSurface, params: &MeshParams) -> Result<MeshOutpu
         let result = strata_tet::tetrahedralize_surface(&c.surface, &tet_params);
         t_tet += t.elapsed().as_secs_f64();
         match result {
-            Ok(tet) => break (lay, domain, c, tet),
+            Ok(tet) => break (lay, domain, c, tet, closed),
             Err(strata_tet::TetError::UnrecoverableFace { tri })
                 if attempt < MAX_FILL_RETRIES
                     && lower_layer_limits(&lay, tri as usize, s.points.len(), &mut limits) =>
@@ -502,22 +527,36 @@ pub fn mesh(prepared: &PreparedSurface, params: &MeshParams) -> Result<MeshOutpu
     append_fill(&mut merged, &tet.mesh, &map);
     // Boundary: the wall triangles are already there; add the non-wall input triangles and
     // the farfield.
+    // (the planes the layers marched in: their re-meshed triangles, over mesh point ids)
     let mut non_wall =
         SurfaceMesh { points: Vec::new(), tris: Vec::new(), tri_patch: Vec::new(), patches: s.patches.clone() };
+    let remeshed: Vec<bool> = (0..s.patches.len()).map(|p| lay.planes.iter().any(|b| b.patch.idx() == p)).collect();
     for (t, p) in s.tris.iter().zip(&s.tri_patch) {
-        if !walls[p.idx()] {
+        if !walls[p.idx()] && !remeshed[p.idx()] {
             non_wall.tris.push(*t);
             non_wall.tri_patch.push(*p);
         }
     }
     let ids: Vec<VertexId> = (0..s.points.len()).map(VertexId::from_idx).collect();
     append_boundary(&mut merged, &non_wall, &ids);
+    let plane_surface = SurfaceMesh {
+        points: Vec::new(),
+        tris: plane_tris.iter().map(|x| x.0).collect(),
+        tri_patch: plane_tris.iter().map(|x| x.1).collect(),
+        patches: s.patches.clone(),
+    };
+    let mesh_ids: Vec<VertexId> = (0..merged.points.len()).map(VertexId::from_idx).collect();
+    append_boundary(&mut merged, &plane_surface, &mesh_ids);
     if let Some(f) = &far {
         let mut fmap = vec![VertexId::NONE; f.points.len()];
         for (i, id) in far_ids {
             fmap[i] = id;
         }
         append_boundary(&mut merged, f, &fmap);
+    }
+    if !lay.planes.is_empty() {
+        // the interior points of the planes' triangles before their re-meshing are unused
+        merged = crate::merge::compact_volume(merged);
     }
     timings.push(("merge", t.elapsed().as_secs_f64()));
 
@@ -530,7 +569,19 @@ pub fn mesh(prepared: &PreparedSurface, params: &MeshParams) -> Result<MeshOutpu
         f.warnings = warnings;
         return Err(f);
     }
-    Ok(MeshOutput { mesh: merged, check, layers: lay, tet, timings, warnings })
+    Ok(MeshOutput { mesh: merged, check, layers: lay, tet, timings, warnings, planes })
+}
+
+/// A failure of the re-meshing of a slip plane around its band.
+pub fn plane_failure(
+    e: strata_remesh::plane::PlaneMeshError,
+    s: &SurfaceMesh,
+    lay: &LayerOutput,
+    warnings: &[String],
+) -> Failure {
+    let mut f = Failure::new(Stage::Layers, Error::Params(format!("re-meshing a slip plane around the layers: {e}")));
+    f.warnings = warnings.to_vec();
+    f.with_debug("layers", DebugMesh::Volume(lay.mesh.clone())).with_debug("input", DebugMesh::Surface(s.clone()))
 }
 
 /// A failure of the layer stage on surface `s`: the elements it names, the input marked.
@@ -644,6 +695,23 @@ pub fn layers_json(l: &LayerOutput) -> Value {
     })
 }
 
+/// The `symmetry` part of the report: which patches are symmetry planes, the half model
+/// strata closed (if any), and per slip plane the layers marched in, its band and re-meshed
+/// triangles.
+pub fn symmetry_json(prepared: &PreparedSurface, planes: &[crate::symmetry::PlaneClosure]) -> Value {
+    let s = &prepared.surface;
+    let patches: Vec<&str> =
+        s.patches.iter().filter(|p| p.kind == BoundaryKind::Symmetry).map(|p| p.name.as_str()).collect();
+    let (quads, tris): (usize, usize) = planes.iter().fold((0, 0), |a, p| (a.0 + p.band_quads, a.1 + p.band_triangles));
+    json!({
+        "patches": patches,
+        "half_model": prepared.half_model,
+        "band_quads": quads,
+        "band_triangles": tris,
+        "planes": planes,
+    })
+}
+
 /// The `params` part of the report for the layers; `stack` says where the first height, count
 /// and growth came from (y+, a total thickness, ...).
 pub fn layer_params_json(l: &LayerOutput, stack: Option<&Stack>) -> Value {
@@ -712,6 +780,7 @@ pub fn mesh_report(
         "cells": cells_json(&out.mesh),
         "points": out.mesh.points.len(),
         "layers": layers_json(&out.layers),
+        "symmetry": symmetry_json(prepared, &out.planes),
         "quality": quality_json(&out.check.quality),
         "tet": tet_json(&out.tet),
         "timings_s": timings,
