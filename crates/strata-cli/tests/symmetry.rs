@@ -52,6 +52,38 @@ fn symmetry_faces_on_plane(m: &VolumeMesh, r: &serde_json::Value, k: usize, c: f
     n
 }
 
+/// `strata mesh INPUT` with `args` into an OpenFOAM polyMesh, then OpenFOAM's checkMesh
+/// (skipped, with a message, when absent): no failed check but the aspect ratio (a thin
+/// layer is over 1,000 by design), and every symmetry patch typed `symmetryPlane` (with
+/// `symmetry`, there is one).
+fn check_mesh_passes(dir: &Path, input: &Path, tag: &str, args: &[&str], symmetry: bool) {
+    let case = dir.join(tag);
+    let poly = case.join("constant/polyMesh");
+    let mut v = vec!["mesh", input.to_str().unwrap(), "-o", poly.to_str().unwrap(), "--quiet"];
+    v.extend_from_slice(args);
+    run(&v).unwrap_or_else(|e| panic!("{tag}: {e:#}"));
+    let boundary = std::fs::read_to_string(poly.join("boundary")).unwrap();
+    assert_eq!(boundary.contains("symmetryPlane"), symmetry, "{tag}: {boundary}");
+    assert!(!boundary.contains("type            symmetry;") && !boundary.contains("type symmetry;"), "{boundary}");
+    crate::openfoam::write_case_files(&case);
+    let Some(out) = crate::openfoam::check_mesh(&case) else {
+        eprintln!("SKIPPED: checkMesh not available ({tag})");
+        return;
+    };
+    let failed: Vec<&str> = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with("***") && !l.to_lowercase().contains("aspect ratio"))
+        .collect();
+    assert!(failed.is_empty(), "{tag}: checkMesh failed {failed:?}:\n{out}");
+    let line = |k: &str| out.lines().find(|l| l.contains(k)).unwrap_or("").trim().to_string();
+    eprintln!(
+        "{tag}: checkMesh: {} | {} | {}",
+        line("Max aspect ratio"),
+        line("non-orthogonality Max"),
+        line("Max skewness")
+    );
+}
+
 fn full(r: &serde_json::Value) -> f64 {
     r["layers"]["full_layer_fraction"].as_f64().unwrap()
 }
@@ -81,6 +113,7 @@ fn half_sphere_closed_and_open() {
     assert!(tris > 0);
     assert_eq!(r["symmetry"]["band_quads"].as_u64(), Some((6 * n * 12) as u64));
     assert_eq!(r["symmetry"]["half_model"]["plane"], "y = 0");
+    check_mesh_passes(d.path(), &closed, "closed_foam", &args, true);
 
     let mut args = LAYERS.to_vec();
     args.extend(["--symmetry-plane", "y=0"]);
@@ -137,11 +170,13 @@ fn block_on_a_tunnel_floor() {
     assert!(full(&r) >= 0.99, "{}", r["layers"]);
     let (quads, tris) = symmetry_faces_on_plane(&m, &r, 1, 0.0);
     assert!(quads > 0 && tris > 0, "{}", r["symmetry"]);
+    check_mesh_passes(d.path(), &input, "sym_floor_foam", &args, true);
 
     let mut args = vec!["--first-height", "0.001", "--layers", "10", "--wall", "block,floor"];
     args.extend(far);
     let (m, r) = mesh(d.path(), &input, "wall_floor", &args);
     assert!(full(&r) >= 0.99, "{}", r["layers"]);
+    check_mesh_passes(d.path(), &input, "wall_floor_foam", &args, false);
     let planes = r["symmetry"]["planes"].as_array().unwrap();
     assert_eq!(planes.len(), 4, "{}", r["symmetry"]);
     for (name, k, c) in [("floor", 1, 0.0), ("x0", 0, 0.0), ("x1", 0, 4.0), ("z0", 2, 0.0), ("z1", 2, 4.0)] {
@@ -167,6 +202,7 @@ fn onera_m6_half_model() {
     eprintln!("closed: {} {}", r["layers"]["full_layer_fraction"], r["symmetry"]);
     let (quads, _) = symmetry_faces_on_plane(&m, &r, 1, 0.0);
     assert!(quads > 0);
+    check_mesh_passes(d.path(), &path, "m6_closed_foam", &args, true);
 
     let mut s = strata_io::read_surface(&path).unwrap();
     let root = s.patch_by_name("root_symmetry_plane").unwrap();
@@ -183,4 +219,5 @@ fn onera_m6_half_model() {
     let (m2, r2) = mesh(d.path(), &open, "m6_open", &args);
     eprintln!("open: {} {}", r2["layers"]["full_layer_fraction"], r2["symmetry"]);
     assert!(symmetry_faces_on_plane(&m2, &r2, 1, 0.0).0 > 0);
+    check_mesh_passes(d.path(), &open, "m6_open_foam", &args, true);
 }

@@ -14,7 +14,9 @@
 //! - points no cell uses are dropped (the others keep their relative order).
 //!
 //! Patch types: [`BoundaryKind::Wall`] → `wall` (group `wall`), [`BoundaryKind::Symmetry`] →
-//! `symmetry` (group `symmetry`), every other kind → `patch`. Patch names are made valid
+//! `symmetryPlane` (group `symmetryPlane`) when all its faces lie in one plane (exactly,
+//! [`strata_mesh::plane::plane_of_points`]: OpenFOAM requires a symmetryPlane patch to be
+//! planar), `symmetry` (group `symmetry`) otherwise, every other kind → `patch`. Patch names are made valid
 //! OpenFOAM words (characters outside `A-Z a-z 0-9 _ . -` become `_`, a name not starting with a
 //! letter or `_` gets a `patch_` prefix, duplicates get a `_N` suffix).
 //!
@@ -280,6 +282,16 @@ fn build(mesh: &VolumeMesh) -> Result<PolyMesh, String> {
         used_names.insert(name.clone(), 0);
         name
     };
+    // a symmetry patch whose faces lie in one plane (exactly) is a symmetryPlane
+    let mut sym_points: Vec<Vec<[f64; 3]>> = vec![Vec::new(); mesh.patches.len()];
+    for &(p, _, _, cf) in &boundary {
+        let sym = mesh.patches.get(p as usize).is_some_and(|pt| pt.kind == BoundaryKind::Symmetry);
+        if let (true, Some((vs, n))) = (sym, cell_face_vertices(mesh, cf)) {
+            sym_points[p as usize].extend(vs[..n].iter().map(|v| mesh.points[v.idx()]));
+        }
+    }
+    let planar: Vec<bool> =
+        sym_points.iter().map(|pts| !pts.is_empty() && strata_mesh::plane::plane_of_points(pts).is_some()).collect();
     let mut patches = Vec::new();
     let mut start = interior.len();
     let n_patches = mesh.patches.len() + usize::from(boundary.iter().any(|b| b.0 == default_patch));
@@ -294,6 +306,7 @@ fn build(mesh: &VolumeMesh) -> Result<PolyMesh, String> {
             Some(pt) => {
                 let (kind, group) = match pt.kind {
                     BoundaryKind::Wall => ("wall", Some("wall")),
+                    BoundaryKind::Symmetry if planar.get(p) == Some(&true) => ("symmetryPlane", Some("symmetryPlane")),
                     BoundaryKind::Symmetry => ("symmetry", Some("symmetry")),
                     BoundaryKind::Farfield
                     | BoundaryKind::Inflow

@@ -25,7 +25,7 @@
 //! | SU2 | yes | yes | `MARKER_TAG` | as stored |
 //! | AFLR3 UGRID | ASCII, `.b8`, `.lb8` | same | surface ids + `.mapbc` (names, BC codes ↔ kinds) | as stored (into the domain) |
 //! | CGNS (feature `cgns`) | what we write (one unstructured zone, fixed-type sections, BCs over faces) | HDF5, via the system libcgns | `BC_t` + `Family_t` per patch (BC type ↔ kind) | as stored |
-//! | OpenFOAM polyMesh | no | ASCII directory | `boundary` patches (`wall`, `symmetry`, `patch`) | rebuilt from the cells (out of the domain, as OpenFOAM requires) |
+//! | OpenFOAM polyMesh | no | ASCII directory | `boundary` patches (`wall`, `symmetryPlane` or `symmetry`, `patch`) | rebuilt from the cells (out of the domain, as OpenFOAM requires) |
 //!
 //! Conventions: surfaces are read and written without flipping (triangle normals point into
 //! the fluid, which is outward for a body); boundary faces of volume meshes keep our internal

@@ -4,7 +4,8 @@
 //! indices are 0-based. One `MARKER_TAG` per patch lists that patch's boundary triangles (5)
 //! and quads (9) in their stored orientation, normal into the domain (SU2 itself orients
 //! boundary normals from the adjacent element, so either orientation is accepted). Reading
-//! gives patches in marker order; faces come grouped by marker.
+//! gives patches in marker order; faces come grouped by marker. The patch kinds go into `%`
+//! comment lines at the top as SU2 configuration markers (`% MARKER_SYM= ( symmetry )`).
 
 use std::io::Write;
 
@@ -193,9 +194,42 @@ pub fn read_su2_from_bytes(name: &str, data: &[u8]) -> Result<VolumeMesh, IoErro
     Ok(m)
 }
 
-/// Writes an SU2 mesh (ASCII, `NDIME= 3`).
+/// The SU2 configuration lines of the patches' kinds, as `%` comments at the top of the file
+/// (an SU2 mesh has marker names only; its configuration file gives their conditions):
+/// `MARKER_SYM` for symmetry, `MARKER_FAR` for farfield, `MARKER_EULER` for inviscid walls,
+/// `MARKER_HEATFLUX` (adiabatic) for walls, `MARKER_INLET` / `MARKER_OUTLET` names for inflow
+/// and outflow (their values are the user's).
+fn write_marker_kinds<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
+    use strata_mesh::BoundaryKind as K;
+    let names = |k: K| m.patches.iter().filter(|p| p.kind == k).map(|p| p.name.as_str()).collect::<Vec<_>>();
+    writeln!(w, "% strata: patch kinds as SU2 configuration markers")?;
+    for (key, kind) in [
+        ("MARKER_HEATFLUX", K::Wall),
+        ("MARKER_SYM", K::Symmetry),
+        ("MARKER_FAR", K::Farfield),
+        ("MARKER_EULER", K::InviscidWall),
+        ("MARKER_INLET", K::Inflow),
+        ("MARKER_OUTLET", K::Outflow),
+    ] {
+        let l = names(kind);
+        if l.is_empty() {
+            continue;
+        }
+        let l: Vec<String> = if kind == K::Wall {
+            l.iter().map(|n| format!("{n}, 0.0")).collect()
+        } else {
+            l.iter().map(|n| n.to_string()).collect()
+        };
+        writeln!(w, "% {key}= ( {} )", l.join(", "))?;
+    }
+    Ok(())
+}
+
+/// Writes an SU2 mesh (ASCII, `NDIME= 3`), the patch kinds as configuration markers in
+/// comments first ([`write_marker_kinds`]).
 pub fn write_su2<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
     let mut n = Num::new();
+    write_marker_kinds(w, m)?;
     writeln!(w, "NDIME= 3\nNELEM= {}", m.num_cells())?;
     let mut idx = 0usize;
     fn cells<W: Write, const N: usize>(
@@ -246,4 +280,30 @@ pub fn write_su2<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod marker_tests {
+    use super::*;
+    use strata_mesh::{BoundaryKind, Patch};
+
+    /// The patch kinds are written as SU2 configuration markers in comments, which the reader
+    /// skips: a symmetry patch is named in `MARKER_SYM`.
+    #[test]
+    fn patch_kinds_are_written_as_configuration_markers() {
+        let mut m = strata_mesh::shapes::prism_block([1, 1, 1], [0.0; 3], [1.0; 3]);
+        m.patches.push(Patch::new("root", BoundaryKind::Symmetry));
+        m.patches.push(Patch::new("far", BoundaryKind::Farfield));
+        m.bnd_tri_patch[0] = strata_mesh::PatchId(1);
+        m.bnd_quad_patch[0] = strata_mesh::PatchId(2);
+        let mut out = Vec::new();
+        write_su2(&mut out, &m).unwrap();
+        let text = String::from_utf8(out.clone()).unwrap();
+        assert!(text.starts_with("% strata: patch kinds"), "{text}");
+        assert!(text.contains("% MARKER_SYM= ( root )\n"));
+        assert!(text.contains("% MARKER_FAR= ( far )\n"));
+        assert!(text.contains("% MARKER_HEATFLUX= ( wall, 0.0 )\n"));
+        let back = crate::read_volume_from_bytes("m.su2", crate::Format::Su2, &out).unwrap();
+        assert_eq!(back.num_cells(), m.num_cells());
+    }
 }

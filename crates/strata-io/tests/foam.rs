@@ -500,3 +500,31 @@ fn check_mesh_connected_hybrid() {
 fn check_mesh_gmsh_hybrid() {
     assert_check_mesh("foam-check-gmsh", &read_volume(gmsh_hybrid()).unwrap());
 }
+
+/// A symmetry patch whose faces lie in one plane is written `symmetryPlane` (group
+/// `symmetryPlane`), which OpenFOAM requires to be planar; one on two parallel planes stays
+/// `symmetry` (see `connected_hybrid_structure`).
+#[test]
+fn planar_symmetry_patch_is_a_symmetry_plane() {
+    let mut m = strata_mesh::shapes::prism_block([3, 2, 2], [0.0; 3], [3.0, 2.0, 1.0]);
+    m.patches.push(Patch::new("sym", BoundaryKind::Symmetry));
+    let on_x0 = |vs: &[VertexId], pts: &[[f64; 3]]| vs.iter().all(|v| pts[v.idx()][0] == 0.0);
+    for (t, p) in m.bnd_tris.iter().zip(m.bnd_tri_patch.iter_mut()) {
+        if on_x0(t, &m.points) {
+            *p = PatchId(1);
+        }
+    }
+    for (q, p) in m.bnd_quads.iter().zip(m.bnd_quad_patch.iter_mut()) {
+        if on_x0(q, &m.points) {
+            *p = PatchId(1);
+        }
+    }
+    let dir = scratch("foam-symmetry-plane").join("constant/polyMesh");
+    write_polymesh(&dir, &m).unwrap();
+    let pm = check_structure(&dir, &m);
+    let types: Vec<&str> = pm.patches.iter().map(|p| p.1.as_str()).collect();
+    assert_eq!(types, ["wall", "symmetryPlane"]);
+    assert_eq!(pm.patches[1].2.as_deref(), Some("1(symmetryPlane)"));
+    assert!(pm.patches[1].4 > 0);
+    assert_check_mesh("symmetry_plane_block", &m);
+}
