@@ -24,8 +24,9 @@
 //! intersection checks leave the plane triangles out (layers slide along them); instead the
 //! band is checked in 2D on the plane, exactly (orient2d on the two coordinates that are not
 //! the plane's dominant axis): the outer polyline of the band (the new edges over the wall
-//! edges on the plane) must not cross itself, the in-plane marching segments of other nodes
-//! or the outer boundary of the plane patch; a node at the end of an outer boundary edge along
+//! edges on the plane) must not cross itself, the in-plane marching segments of other nodes,
+//! the band's committed outer polyline (a fold over the band) or the outer boundary of the
+//! plane patch; a node at the end of an outer boundary edge along
 //! an intersection line must stay within [`LINE_EDGE_SHARE`] of that edge. The nodes of a
 //! crossing stop with [`StopReason::Intersection`].
 
@@ -442,6 +443,12 @@ impl SlipPlanes {
                 }
             }
             let num_moving = segs.len();
+            // the band's current outer polyline (the committed tops over the wall edges)
+            for e in self.edges.iter().filter(|e| e.plane as usize == k) {
+                let t = front.faces[e.face as usize];
+                let (a, b) = (t[e.edge as usize].idx(), t[(e.edge as usize + 1) % 3].idx());
+                segs.push(([pl.to_2d(front.node_pos[a]), pl.to_2d(front.node_pos[b])], [a as u32, b as u32]));
+            }
             for e in &self.outer[k] {
                 let (p, q) = (surface_points[e[0].idx()], surface_points[e[1].idx()]);
                 segs.push(([pl.to_2d(p), pl.to_2d(q)], [u32::MAX; 2]));
@@ -626,8 +633,8 @@ pub fn patch_outer_edges(surface: &SurfaceMesh, walls: &[bool], patch: PatchId) 
 }
 
 /// The pairs `(x, y)`, `x < y`, of segments that cross properly (each segment's ends strictly
-/// on opposite sides of the other's line, exact orient2d), at least one of them among the
-/// first `num_moving`, and sharing no node (`u32::MAX` ignored). A sweep over the segments
+/// on opposite sides of the other's line, exact orient2d; segments with a common end point
+/// never do), at least one of them among the first `num_moving`. A sweep over the segments
 /// sorted by their lowest first coordinate keeps the work near the number of overlapping boxes.
 fn crossing_pairs(segs: &[([[f64; 2]; 2], [u32; 2])], num_moving: usize) -> Vec<(usize, usize)> {
     let lo = |s: &[[f64; 2]; 2]| s[0][0].min(s[1][0]);
@@ -645,8 +652,7 @@ fn crossing_pairs(segs: &[([[f64; 2]; 2], [u32; 2])], num_moving: usize) -> Vec<
                 continue;
             }
             let (sx, sy) = (&segs[x], &segs[y]);
-            let shares = sx.1.iter().any(|&n| n != u32::MAX && sy.1.contains(&n));
-            if shares || !y_overlap(&sx.0, &sy.0) {
+            if !y_overlap(&sx.0, &sy.0) {
                 continue;
             }
             if cross_properly(&sx.0, &sy.0) {
@@ -695,6 +701,28 @@ mod tests {
         // two planes: the line, in the visible sense
         let (l, _) = line_direction(&[[0.0, 0.0, 1.0]], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 0.05).unwrap();
         assert_eq!(l, [0.0, 0.0, 1.0]);
+    }
+
+    /// The 2D band check on the rim of a half sphere: images moved outward in the plane
+    /// stop nothing; one rim node thrown across the disk makes its new outer edges cross the
+    /// others, and it (with the nodes of the edges it crosses) stops.
+    #[test]
+    fn band_check_stops_crossing_outer_polylines() {
+        let s = strata_mesh::shapes::half_sphere(3, true);
+        let walls = [true, false];
+        let mut front = Front::build(&s, &walls, 1e-3).unwrap();
+        let slip = SlipPlanes::build(&s, &walls, &mut front);
+        assert_eq!(slip.nodes.len(), 18);
+        let moving: Vec<bool> = (0..front.num_nodes()).map(|i| front.is_active(i)).collect();
+        let mut img: Vec<[f64; 3]> = front.node_pos.iter().map(|p| scale(*p, 1.01)).collect();
+        slip.snap_images(&front, &mut img, &moving);
+        let mut stops = Vec::new();
+        slip.check_band(&s.points, &front, &img, &moving, &mut stops);
+        assert!(stops.is_empty(), "{stops:?}");
+        let a = slip.nodes[0] as usize;
+        img[a] = scale(front.node_pos[a], -0.9);
+        slip.check_band(&s.points, &front, &img, &moving, &mut stops);
+        assert!(stops.iter().any(|&(i, r)| i == a && r == StopReason::Intersection), "{stops:?}");
     }
 
     /// Proper crossings only: touching at an end or sharing a node is no crossing.

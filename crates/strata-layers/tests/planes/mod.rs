@@ -153,3 +153,89 @@ fn floor_as_wall_slides_along_the_side_planes() {
     let boundary = out.stats.stop_reason_counts.iter().find(|(r, _)| *r == StopReason::Boundary).map_or(0, |x| x.1);
     assert_eq!(boundary, 2 * (2 * n + 1), "{:?}", out.stats.stop_reason_counts);
 }
+
+/// A general (not axis-aligned) plane: the half sphere sheared by `(x, y, z) → (x, x + y, z)`
+/// has its disk on the plane `x = y` exactly (decided by orient3d), the wall meeting it at
+/// 45° and 135°. The rim columns march in the plane (their images projected onto it: on it to
+/// rounding), the layer region is valid and closed with the band, every column full.
+#[test]
+fn sheared_half_sphere_marches_in_a_general_plane() {
+    let mut s = half_sphere(10, true);
+    for p in &mut s.points {
+        p[1] += p[0];
+    }
+    let out = generate_layers(&s, &strata_layers::wall_mask(&s), &params(2e-3, 10)).unwrap();
+    eprintln!("{}", summary("sheared_half_sphere", &out));
+    check_layer_region("sheared_half_sphere", &s, &out);
+    assert_eq!(out.planes.len(), 1);
+    let b = &out.planes[0];
+    assert_eq!(b.plane.axis, None);
+    assert_eq!(b.quads.len(), 60 * 10, "{:?}", out.stats.stop_reason_counts);
+    for &q in &b.quads {
+        for v in out.mesh.bnd_quads[q as usize] {
+            let p = out.mesh.points[v.idx()];
+            assert!((p[0] - p[1]).abs() <= 1e-14, "{p:?}");
+        }
+    }
+    assert!(out.stats.full_layer_fraction >= 0.99, "{:?}", out.stats.stop_reason_counts);
+}
+
+/// Two blocks on a symmetry floor a hair apart: their bands on the floor would cross, so the
+/// 2D check on the plane stops the facing foot nodes (`Intersection`) and the cells stay valid.
+#[test]
+fn bands_that_would_cross_on_the_plane_stop() {
+    // fluid voxels of [0,3]x[0,1]x[0,1] (n per unit) minus two blocks one voxel apart on y = 0
+    let n = 10;
+    let mut s = voxel_surface([3 * n, n, n], [0.0; 3], [3.0, 1.0, 1.0], |i, j, k| {
+        // blocks [0.7,1.3] and [1.4,2.0] in x, [0,0.4] in y, [0.3,0.7] in z
+        let block = |a: usize| (7..13).contains(&a) && j < 4 && (3..7).contains(&k);
+        !(block(i) || (i >= 7 && block(i - 7)))
+    });
+    for t in &mut s.tris {
+        t.swap(1, 2);
+    }
+    s.patches = vec![
+        Patch::new("blocks", BoundaryKind::Wall),
+        Patch::new("floor", BoundaryKind::Symmetry),
+        Patch::new("far", BoundaryKind::Farfield),
+    ];
+    for (t, p) in s.tris.iter().zip(s.tri_patch.iter_mut()) {
+        let c = t.map(|v| s.points[v.idx()]);
+        let all = |k: usize, x: f64| c.iter().all(|q| q[k] == x);
+        *p = if all(1, 0.0) {
+            PatchId(1)
+        } else if all(0, 0.0) || all(0, 3.0) || all(1, 1.0) || all(2, 0.0) || all(2, 1.0) {
+            PatchId(2)
+        } else {
+            PatchId(0)
+        };
+    }
+    // a stack thicker than the gap (0.1) between the blocks, the gap rule off
+    let p = LayerParams { gap_fraction: 0.0, ..params(4e-3, 12) };
+    let out = generate_layers(&s, &strata_layers::wall_mask(&s), &p).unwrap();
+    eprintln!("{}", summary("close_blocks", &out));
+    check_layer_region("close_blocks", &s, &out);
+    let count = |r: StopReason| out.stats.stop_reason_counts.iter().find(|x| x.0 == r).map_or(0, |x| x.1);
+    assert!(count(StopReason::Intersection) + count(StopReason::Proximity) > 0, "{:?}", out.stats.stop_reason_counts);
+    // the band's outer polylines do not cross: the plane region they leave can be meshed
+    let b = &out.planes[0];
+    let pts = &out.mesh.points;
+    let seg: Vec<[[f64; 2]; 2]> =
+        b.boundary_edges.iter().map(|e| [e[0], e[1]].map(|v| b.plane.to_2d(pts[v.idx()]))).collect();
+    for i in 0..seg.len() {
+        for j in i + 1..seg.len() {
+            let (a, c) = (seg[i], seg[j]);
+            if a.iter().any(|p| c.contains(p)) {
+                continue;
+            }
+            let o = |p, q, r| strata_predicates::orient2d(p, q, r);
+            let opp = |x: strata_predicates::Sign, y: strata_predicates::Sign| {
+                x != y && x != strata_predicates::Sign::Zero && y != strata_predicates::Sign::Zero
+            };
+            assert!(
+                !(opp(o(a[0], a[1], c[0]), o(a[0], a[1], c[1])) && opp(o(c[0], c[1], a[0]), o(c[0], c[1], a[1]))),
+                "edges {i} {j} cross"
+            );
+        }
+    }
+}
