@@ -221,3 +221,50 @@ fn onera_m6_half_model() {
     assert!(symmetry_faces_on_plane(&m2, &r2, 1, 0.0).0 > 0);
     check_mesh_passes(d.path(), &open, "m6_open_foam", &args, true);
 }
+
+/// `strata layers` of the closed half sphere: its cap (front, farfield box, re-meshed plane)
+/// is a closed surface; `symmetry_plane` in a case file is `--symmetry-plane`.
+#[test]
+fn layers_cap_is_closed_and_the_case_file_key_works() {
+    let d = tempfile::tempdir().unwrap();
+    let closed = write(d.path(), "half_closed.stl", &half_sphere(6, true));
+    let (out, cap) = (d.path().join("l.vtu"), d.path().join("cap.stl"));
+    let args = ["layers", closed.to_str().unwrap(), "-o", out.to_str().unwrap(), "--cap", cap.to_str().unwrap()];
+    run(&[&args[..], &["--symmetry", "symmetry", "--first-height", "0.002", "--layers", "8", "--quiet"]].concat())
+        .unwrap();
+    let c = strata_io::read_surface(&cap).unwrap();
+    let r = strata::mesh::check::check_surface(&c);
+    assert!(r.is_closed_manifold(), "{r:?}");
+    let open = write(d.path(), "half_open.stl", &half_sphere(6, false));
+    let case = d.path().join("case.toml");
+    std::fs::write(&case, "first_height = 0.002\nlayers = 8\nsymmetry_plane = \"y=0\"\n").unwrap();
+    let (m, r) = mesh(d.path(), &open, "case", &["--config", case.to_str().unwrap()]);
+    assert_eq!(r["symmetry"]["half_model"]["plane"], "y = 0");
+    assert_eq!(symmetry_faces_on_plane(&m, &r, 1, 0.0).0, 6 * 6 * 8);
+}
+
+/// Refused with a message naming the file and the fault, no output: a symmetry patch that is
+/// not planar, an open edge off the symmetry plane, and a model on both sides of it.
+#[test]
+fn bad_symmetry_input_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let refuse = |s: &SurfaceMesh, name: &str, extra: &[&str], says: &str| {
+        let input = write(d.path(), name, s);
+        let out = d.path().join(format!("{name}.vtu"));
+        let mut v = vec!["mesh", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"];
+        v.extend_from_slice(extra);
+        let e = format!("{:#}", run(&v).expect_err(name));
+        assert!(e.contains(name) && e.contains(says), "{e}");
+        assert!(!out.exists());
+    };
+    // the disk bent: one interior point lifted off y = 0
+    let mut bent = half_sphere(4, true);
+    let k = bent.points.len() - 1;
+    bent.points[k][1] = -0.1;
+    refuse(&bent, "bent.stl", &["--symmetry", "symmetry"], "symmetry patch 'symmetry' does not lie in a plane");
+    refuse(&half_sphere(4, false), "off.stl", &["--symmetry-plane", "y=0.5"], "does not lie on the symmetry plane");
+    // the pole pushed through the plane
+    let mut both = half_sphere(4, false);
+    both.points[0][1] = -0.2;
+    refuse(&both, "both.stl", &["--symmetry-plane", "y=0"], "lies on both sides of the symmetry plane");
+}

@@ -226,7 +226,7 @@ fn write_marker_kinds<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()
 }
 
 /// Writes an SU2 mesh (ASCII, `NDIME= 3`), the patch kinds as configuration markers in
-/// comments first ([`write_marker_kinds`]).
+/// comments first (`MARKER_SYM`, `MARKER_FAR`, ... with the names of the patches of each kind).
 pub fn write_su2<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
     let mut n = Num::new();
     write_marker_kinds(w, m)?;

@@ -47,6 +47,8 @@
 //!   stopped columns, algorithms.md §5.1);
 //! * the cap is closed, consistently oriented and free of self-intersections (exact tri-tri);
 //! * neighbouring columns differ by at most one layer (criterion 4);
+//! * the columns of nodes on an axis-aligned slip plane have the plane's coordinate bit for
+//!   bit, and the band faces lie on the plane ([`planes`]);
 //! * the output is deterministic (same input, same bits, any thread count).
 //!
 //! # The layer loop
