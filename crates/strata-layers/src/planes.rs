@@ -247,7 +247,7 @@ impl SlipPlanes {
             }
         }
         out.outer = out.planes.iter().map(|(p, _, _)| patch_outer_edges(surface, walls, *p)).collect();
-        out.line_edges = out.find_line_edges(surface, front);
+        out.line_edges = out.find_line_edges(front, &edge_patch);
         out.pre_smooth = vec![[0.0; 3]; out.nodes.len()];
         out.old_top = vec![VertexId::NONE; nn];
         out.band = vec![Vec::new(); out.planes.len()];
@@ -275,8 +275,10 @@ impl SlipPlanes {
     }
 
     /// For each line node (on two planes) and each of its planes: the outer boundary edge of
-    /// that plane from the node's vertex along the intersection line (the other end).
-    fn find_line_edges(&self, surface: &SurfaceMesh, front: &Front) -> Vec<(u32, u32, VertexId)> {
+    /// that plane from the node's vertex along the intersection line, i.e. the one shared with
+    /// a triangle of the other plane's patch (found in the table of non-wall edges, exactly),
+    /// and its other end.
+    fn find_line_edges(&self, front: &Front, edge_patch: &EdgePatches) -> Vec<(u32, u32, VertexId)> {
         let mut out = Vec::new();
         for &i in &self.nodes {
             let [a, b] = self.node_planes[i as usize];
@@ -284,10 +286,8 @@ impl SlipPlanes {
                 continue;
             }
             let v = front.node_base[i as usize];
-            let p = surface.points[v.idx()];
-            let l = cross(self.planes[a as usize].1.normal, self.planes[b as usize].1.normal);
-            for k in [a, b] {
-                // an outer edge of plane k at v whose other end is on the line through v
+            for (k, other) in [(a, b), (b, a)] {
+                let other_patch = self.planes[other as usize].0;
                 let found = self.outer[k as usize].iter().find_map(|e| {
                     let w = if e[0] == v {
                         e[1]
@@ -296,9 +296,8 @@ impl SlipPlanes {
                     } else {
                         return None;
                     };
-                    let d = sub(surface.points[w.idx()], p);
-                    let c = cross(d, l);
-                    (dot(c, c) <= 1e-24 * dot(d, d) * dot(l, l)).then_some(w)
+                    let key = (v.0.min(w.0), v.0.max(w.0), other_patch);
+                    edge_patch.binary_search(&key).is_ok().then_some(w)
                 });
                 if let Some(w) = found {
                     out.push((i, k, w));
