@@ -246,8 +246,22 @@ fn remesh_line(file: &str, r: &RemeshSummary) -> String {
     )
 }
 
-fn roles(l: &LayerFlags) -> PatchRoles {
-    PatchRoles { walls: l.wall.clone(), symmetry: l.symmetry.clone(), farfield: l.farfield_patch.clone() }
+fn roles(l: &LayerFlags, farfield: FarfieldSpec) -> Result<PatchRoles> {
+    let symmetry_plane = l
+        .symmetry_plane
+        .as_deref()
+        .map(|p| {
+            strata::symmetry::parse_plane(p)
+                .with_context(|| format!("--symmetry-plane {p}: expected x=V, y=V, z=V or a,b,c,d"))
+        })
+        .transpose()?;
+    Ok(PatchRoles {
+        walls: l.wall.clone(),
+        symmetry: l.symmetry.clone(),
+        farfield: l.farfield_patch.clone(),
+        symmetry_plane,
+        half_farfield: farfield,
+    })
 }
 
 pub(crate) fn mesh(a: MeshArgs) -> Result<Outcome> {
@@ -269,7 +283,7 @@ fn run_mesh(mut a: MeshArgs) -> Result<Outcome, Failure> {
             tet: tet_params(a.size_growth, a.max_steiner, &a.refine)?,
             wake: wake(a.wake.as_deref(), a.wake_size)?,
             farfield: farfield(a.farfield.as_deref())?,
-            roles: roles(&a.layers),
+            roles: roles(&a.layers, farfield(a.farfield.as_deref())?)?,
             progress: Default::default(),
             patch_rules: a.patch_rules.clone(),
         };
@@ -380,8 +394,8 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
     let t = Instant::now();
     ui.stage("read");
     let s = read_surface(&a.input)?;
-    let (prepared, remeshed) =
-        pipeline::surface_stage(&file, s, &roles(&a.layers), OpenDomain::Farfield, req.as_ref())?;
+    let roles = roles(&a.layers, FarfieldSpec::default()).map_err(params_failure)?;
+    let (prepared, remeshed) = pipeline::surface_stage(&file, s, &roles, OpenDomain::Farfield, req.as_ref())?;
     let t_remesh = remeshed.as_ref().map_or(0.0, |r| r.seconds);
     let t_read = t.elapsed().as_secs_f64() - t_remesh;
     for w in &prepared.warnings {
@@ -391,8 +405,11 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         say(a.out.quiet, &remesh_line(&file, r));
     }
     let t = Instant::now();
-    let lay = strata::layers::generate_layers(&prepared.surface, &pipeline::wall_mask(&prepared.surface), &lp)
+    let mut lay = strata::layers::generate_layers(&prepared.surface, &pipeline::wall_mask(&prepared.surface), &lp)
         .map_err(|e| pipeline::layer_failure(e, &prepared.surface, &prepared.warnings))?;
+    // the slip planes re-meshed around the band close the cap
+    let (_, planes) = strata::symmetry::close_planes(&prepared.surface, &mut lay)
+        .map_err(|e| pipeline::plane_failure(e, &prepared.surface, &lay, &prepared.warnings))?;
     let t_layers = t.elapsed().as_secs_f64();
     ui.stage("check");
     let (out, check) = pipeline::layer_region(&prepared.surface, &lay);
@@ -437,6 +454,7 @@ fn run_layers(a: LayersArgs) -> Result<Outcome, Failure> {
         "cells": pipeline::cells_json(&out),
         "points": out.points.len(),
         "layers": pipeline::layers_json(&lay),
+        "symmetry": pipeline::symmetry_json(&prepared, &planes),
         "quality": strata::check::quality_json(&check.quality),
         "timings_s": {"read": t_read, "remesh": t_remesh, "layers": t_layers, "write": t_write, "total": total},
         "warnings": prepared.warnings,
@@ -600,6 +618,7 @@ struct CaseFile {
     max_steiner: Option<usize>,
     wall: Option<Vec<String>>,
     symmetry: Option<Vec<String>>,
+    symmetry_plane: Option<String>,
     farfield_patches: Option<Vec<String>>,
     refine: Option<Vec<String>>,
     remesh: Option<RemeshKey>,
@@ -676,6 +695,7 @@ fn apply_case_file(path: &Path, a: &mut MeshArgs) -> Result<()> {
     if l.farfield_patch.is_empty() {
         l.farfield_patch = c.farfield_patches.unwrap_or_default();
     }
+    l.symmetry_plane = l.symmetry_plane.take().or(c.symmetry_plane);
     if l.remesh.is_none() {
         l.remesh = match c.remesh {
             None | Some(RemeshKey::On(false)) => None,

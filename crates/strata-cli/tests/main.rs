@@ -14,3 +14,4 @@ mod pipeline;
 mod remesh_cmd;
 mod sizing;
 mod support;
+mod symmetry;

@@ -15,19 +15,25 @@
 //! * [`LayerOutput::mesh`]: the layer cells (prisms, pyramids, tets) as a `VolumeMesh`; its
 //!   points are all surface points first (same ids), then the new points; `bnd_tris` are all
 //!   wall triangles with their patches (a wall triangle whose three columns never moved carries
-//!   no cell and is also a cap face);
+//!   no cell and is also a cap face), then the band triangles, and `bnd_quads` the band quads;
 //! * [`LayerOutput::cap`]: the closed surface bounding the rest of the domain for the tet
 //!   fill: first the final front faces, one per wall triangle and in the order of the wall
 //!   triangles in `surface.tris`, with the wall's patch, oriented away from the wall (into
 //!   the remaining fluid); then the [`LayerOutput::num_fan_faces`] final fan faces (the
 //!   front faces grown from the fans at sharp ridges, [`fans`]), with the patch of a wall
-//!   triangle beside them; then the non-wall input triangles unchanged. Every front face,
-//!   fan faces included, is made of column tops (`columns.row(n).last()`), so a cap triangle
-//!   maps back to its columns by its vertices. `cap.points ==
+//!   triangle beside them; then the non-wall input triangles unchanged, except those of the
+//!   slip planes the layers marched in (the re-meshed plane closes the cap, see
+//!   [`LayerOutput::planes`]). Every front face, fan faces included, is made of column tops
+//!   (`columns.row(n).last()`), so a cap triangle maps back to its columns by its vertices.
+//!   `cap.points ==
 //!   mesh.points` (unused points are allowed), so tet vertex ids are mesh point ids
 //!   ([`LayerOutput::compact_cap`] gives a copy without unused points and the id map);
 //! * per-node layer counts and [`StopReason`]s (node `n` grows from `node_vertex[n]`), and
-//!   [`LayerStats`] (coverage, stop-reason counts, cell counts, timings).
+//!   [`LayerStats`] (coverage, stop-reason counts, cell counts, timings);
+//! * [`LayerOutput::planes`]: the slip planes ([`planes`]: planar non-wall patches along
+//!   which the wall nodes next to them marched), each with its band (the layer cells' lateral
+//!   faces on the plane, in `mesh.bnd_quads` / `mesh.bnd_tris` with the plane's patch) and the
+//!   boundary of the plane region the layers leave, for the re-meshing of the plane.
 //!
 //! Parameters: [`LayerParams`] (`first_height` = `--first-height`, `growth` = `--growth`,
 //! `num_layers` = `--layers`, `gap_fraction` = `--gap-fraction`, `transition_ratio`, and
@@ -46,6 +52,8 @@
 //!   stopped columns, algorithms.md §5.1);
 //! * the cap is closed, consistently oriented and free of self-intersections (exact tri-tri);
 //! * neighbouring columns differ by at most one layer (criterion 4);
+//! * the columns of nodes on an axis-aligned slip plane have the plane's coordinate bit for
+//!   bit, and the band faces lie on the plane ([`planes`]);
 //! * the output is deterministic (same input, same bits, any thread count).
 //!
 //! # The layer loop
@@ -81,9 +89,11 @@
 //! # Not yet
 //!
 //! Fans at corners with three or more ridges (they keep one column, which closes their ridges'
-//! fans), the multi-normal triggers other than the geometric one, symmetry-plane constraints (nodes
-//! on a wall edge shared with a non-wall patch stop with [`StopReason::Boundary`]),
-//! non-manifold walls (baffles). A surface vertex can already own several front nodes in the
+//! fans), the multi-normal triggers other than the geometric one, fans together with slip
+//! planes (with a slip plane the fans are not built), sliding along curved non-wall patches
+//! (nodes on a wall edge shared with a non-planar non-wall patch stop with
+//! [`StopReason::Boundary`], and criterion 4 ramps the layers up from there), non-manifold
+//! walls (baffles). A surface vertex can already own several front nodes in the
 //! data model ([`Front::node_base`]).
 //!
 //! # Modules
@@ -92,7 +102,8 @@
 //! hill-climbing, visibility), [`smooth`] (weighted Laplacian of directions), [`distances`]
 //! (α, growth, isotropic transition), [`gaps`] (ray-cast gap rule), [`transition`] (prism/pyramid/tet per face),
 //! [`quality`] (exact validity, node-wise ρ), [`intersect`] (global intersection checks),
-//! [`cap`] (the cap surface), [`fans`] (multi-normals at sharp convex ridges).
+//! [`cap`] (the cap surface), [`fans`] (multi-normals at sharp convex ridges), [`planes`]
+//! (slip planes: marching in them, the band).
 #![deny(rustdoc::broken_intra_doc_links)]
 #![warn(missing_docs)]
 // SoA code indexes parallel arrays by node / face number on purpose.
@@ -109,6 +120,7 @@ pub mod gaps;
 pub mod intersect;
 mod march;
 pub mod params;
+pub mod planes;
 pub mod quality;
 pub mod smooth;
 pub mod transition;
@@ -121,6 +133,7 @@ pub use error::LayerError;
 pub use front::{Front, NodeClass, NodeState, StopReason};
 pub use march::LayerTimings;
 pub use params::{LayerParams, LayerTuning, ResolvedParams};
+pub use planes::{Plane, PlaneBand};
 
 /// Summary figures of a run (for the report).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -176,6 +189,9 @@ pub struct LayerOutput {
     pub stats: LayerStats,
     /// The parameters used, defaults filled in.
     pub params_used: ResolvedParams,
+    /// The slip planes the layers marched in (one per planar non-wall patch with a constrained
+    /// node), with their bands; their patches' triangles are not in the cap.
+    pub planes: Vec<PlaneBand>,
 }
 
 impl LayerOutput {
@@ -243,6 +259,10 @@ pub fn generate_layers_with_limits(
             }
         }
     }
+    let mut slip = planes::SlipPlanes::build(surface, walls, &mut front);
+    // walls and slip planes: the triangles the checks, the gap rays and the cap leave out
+    let slip_mask = slip.patch_mask(surface.patches.len());
+    let skipped: Vec<bool> = walls.iter().zip(&slip_mask).map(|(w, s)| *w || *s).collect();
     let mut mesh =
         VolumeMesh { points: surface.points.clone(), patches: surface.patches.clone(), ..Default::default() };
     for (t, p) in surface.tris.iter().zip(&surface.tri_patch) {
@@ -252,22 +272,28 @@ pub fn generate_layers_with_limits(
         }
     }
     let mut timings = LayerTimings::default();
-    let mut checker = intersect::IntersectionChecker::new(surface, walls, &front, rp.tuning.proximity_factor);
+    let mut checker = intersect::IntersectionChecker::new(surface, &skipped, &front, rp.tuning.proximity_factor);
     // ridge, ridge-end and corner vertices, for the report (with or without fans)
     let vertex_class = fans::vertex_classes(&front, surface.points.len(), rp.tuning.fan_ridge_angle_deg);
-    let mut fan_run =
-        if rp.tuning.fans { fans::FanRun::plan_and_split(surface, walls, &mut front, &rp.tuning) } else { None };
+    // fans renumber the front after the first layer, which the slip planes' per-node state
+    // does not follow: with a slip plane the fans are not built
+    let mut fan_run = if rp.tuning.fans && slip.is_empty() {
+        fans::FanRun::plan_and_split(surface, walls, &mut front, &rp.tuning)
+    } else {
+        None
+    };
     timings.setup = start.elapsed().as_secs_f64();
     let gap_limited_nodes =
-        march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits, fan_run.as_mut());
+        march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits, fan_run.as_mut(), &mut slip);
     let t_finish = Instant::now();
     let columns = columns_from_layers(&front.node_base, &front.node_layer, surface.points.len());
     let fan_stats = match &fan_run {
         Some(fr) => fr.stats(&front, &mesh.points, &columns),
         None => fans::class_layers(&front, &vertex_class),
     };
-    let cap = cap::build_cap(surface, walls, &front, &mesh.points);
+    let cap = cap::build_cap(surface, &skipped, &front, &mesh.points);
     let num_fan_faces = front.face_src.iter().filter(|s| !s.is_some()).count();
+    let planes = slip.bands(&front);
     let node_stop: Vec<StopReason> = front
         .node_state
         .iter()
@@ -308,6 +334,7 @@ pub fn generate_layers_with_limits(
         num_fan_faces,
         stats,
         params_used: rp,
+        planes,
     })
 }
 

@@ -28,6 +28,7 @@ use crate::front::{Front, NodeClass, NodeState, StopReason};
 use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
+use crate::planes::SlipPlanes;
 use crate::smooth::{reuse_smoothing, smooth_directions_prepared, SmoothScratch};
 use crate::transition::{
     check_face_for_stop, corner_relative_rhos, element, element_kind, lateral, prism_certified_from_laterals, Element,
@@ -94,6 +95,9 @@ pub(crate) fn criterion_four(front: &mut Front) -> usize {
 /// Returns the number of nodes whose first height the gap rule lowered. Each layer appends
 /// the points of the nodes that move in it, in node order (a node moves in layers
 /// `1..=node_layer[n]`: nodes only stop), which is what [`crate::columns_from_layers`] relies on.
+// the layer loop's state is its arguments: the front, the output, the parameters, the checker,
+// the timings and the three optional constraints (limits, fans, slip planes)
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn march(
     front: &mut Front,
     mesh: &mut VolumeMesh,
@@ -102,6 +106,7 @@ pub(crate) fn march(
     timings: &mut LayerTimings,
     limits: &[u32],
     mut fans: Option<&mut FanRun>,
+    planes: &mut SlipPlanes,
 ) -> usize {
     let mut gap_limited = 0;
     let mut nn = front.num_nodes();
@@ -173,6 +178,7 @@ pub(crate) fn march(
         if let Some(fr) = fan1.as_deref().or(fans_later) {
             fr.fan_spacing(&mut geo.spacing);
         }
+        planes.node_spacing(front, &mut geo);
         // Class and direction per node: a pure function of the front and its geometry.
         // A node whose direction is its mean normal, found by the geometry pass, takes it in a
         // plain loop: a flat node with that mean visible (the usual case), and a node that is
@@ -259,11 +265,14 @@ pub(crate) fn march(
                 }
             }
         }
+        // nodes on slip planes march in them (algorithms.md §6.1)
+        planes.constrain_directions(front, &geo, &mut dir_min_dot, sin_margin);
         if (m - 1) % t.direction_smoothing_period.max(1) == 0 || std::mem::take(&mut topology_changed) {
             smooth_directions_prepared(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
         } else {
             reuse_smoothing(front, &geo, t, &mut smooth_scratch, &dir_min_dot);
         }
+        planes.reproject(front, &geo, sin_margin);
         let mut t1 = Instant::now();
         timings.directions += (t1 - t0).as_secs_f64();
         if m == 1 && p.gap_fraction > 0.0 {
@@ -286,6 +295,9 @@ pub(crate) fn march(
             } else {
                 front.node_pos[i]
             };
+        }
+        planes.snap_images(front, &mut img, &moving);
+        for i in 0..nn {
             lat[i] = if moving[i] { lateral(front.node_pos[i], img[i]) } else { NOT_MOVING };
         }
         // Local fixed point: check elements, stop nodes, rebuild.
@@ -329,6 +341,9 @@ pub(crate) fn march(
                 match &fan1 {
                     Some(fr) => fr.check_intersections(checker, &img, &moving, &mut stops),
                     None => checker.check_layer(front, &img, &moving, &mut stops),
+                }
+                if stops.is_empty() && !planes.is_empty() {
+                    planes.check_band(&mesh.points, front, &img, &moving, &mut stops);
                 }
                 timings.intersections += ti.elapsed().as_secs_f64();
             }
@@ -375,9 +390,11 @@ pub(crate) fn march(
         }
         // Commit.
         let tc = Instant::now();
+        planes.before_commit(front);
         let owned = fan1.as_ref().map(|fr| fr.owned_faces(front, &moving));
         let layers_left = (p.num_layers - m + 1) as usize;
         commit_cells(front, mesh, &moving, &img, &mut new_top, layers_left, &mut reserved, owned.as_deref());
+        planes.commit_band(front, mesh, &moving);
         checker.commit_layer(front);
         if let Some(fr) = fan1 {
             fr.commit_cells(front, mesh, &moving, owned.as_deref().unwrap_or(&[]));

@@ -17,6 +17,7 @@ pub mod patches;
 pub mod pipeline;
 pub mod plots;
 pub mod sizing;
+pub mod symmetry;
 pub mod validate;
 
 pub use error::Error;
