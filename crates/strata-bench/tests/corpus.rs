@@ -7,12 +7,10 @@
 //! whose check is valid (valid cells, conforming, closed boundary), with no inverted cell and no
 //! boundary Steiner point; the fill of the first cap (no retry) recovers every boundary triangle
 //! with no boundary Steiner point and passes its own full verification, on every case but those
-//! of the bodies in [`CAP_NOT_RECOVERED`] (printed, not asserted). Their caps hold missing disks
-//! that bend around a convex edge (fan-cap needles across a whole diameter meeting the side
-//! strips, a decimated sharp wing's trailing edge): the cavity on one side holds constrained faces
-//! facing opposite ways, which no single apex sees, and the recovery's one apex per side of a
-//! disk cannot rebuild it. TetGen `-pY` fills them. The pipeline meshes them all the same: its
-//! layer retry lowers the columns of the unrecovered face.
+//! of the bodies in [`CAP_NOT_RECOVERED`] (printed, not asserted; none at present). The caps
+//! whose missing disks bend around a convex edge (a decimated sharp wing's trailing edge), where
+//! no apex sees a whole sheet of the cavity, are recovered by the advancing-front fill
+//! (`tests/cap_recovery.rs`).
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -26,7 +24,7 @@ const CI_HEIGHTS: [f64; 2] = [1e-4, 1e-3];
 const CI_LAYERS: u32 = 20;
 
 /// Bodies whose first caps are not all recovered yet (see the module doc).
-const CAP_NOT_RECOVERED: [&str; 1] = ["decimated_wing_sharp_n28_m5_g8e-6_k4"];
+const CAP_NOT_RECOVERED: [&str; 0] = [];
 
 /// Cases taking longer than this (wall seconds) are named on stderr as they finish.
 const SLOW_CASE_S: f64 = 5.0;

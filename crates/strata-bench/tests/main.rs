@@ -1,6 +1,8 @@
 //! Tests of strata-bench's TetGen file writers and parsers, and (when the `tetgen` binary is
-//! installed) a cube-in-box round trip through TetGen; the robustness corpus ([`corpus`]) and the
+//! installed) a cube-in-box round trip through TetGen; the robustness corpus ([`corpus`]), the
+//! first caps whose recovery needs the advancing-front fill ([`cap_recovery`]) and the
 //! boundary layers' full-layer coverage on its bodies ([`layer_coverage`]).
+mod cap_recovery;
 mod corpus;
 mod layer_coverage;
 

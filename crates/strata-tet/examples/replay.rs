@@ -32,11 +32,12 @@ fn main() {
         let dt = t.elapsed().as_secs_f64();
         match r {
             Ok(o) => println!(
-                "ok   {path}: {dt:.2} s, steiner added {} kept {}, boundary {}, apex {}, flips {}",
+                "ok   {path}: {dt:.2} s, steiner added {} kept {}, boundary {}, apex {}, front {}, flips {}",
                 o.steiner_recovery_added,
                 o.steiner_interior,
                 o.steiner_boundary,
                 o.faces_by_apex_cavity,
+                o.faces_by_front,
                 o.edges_by_flips
             ),
             Err(e) => println!("FAIL {path}: {dt:.2} s: {e}"),

@@ -317,6 +317,10 @@ pub struct TetOutput {
     /// Boundary triangles recovered by a cavity grown to fit two chosen interior apexes (two
     /// interior Steiner points each time).
     pub faces_by_apex_cavity: usize,
+    /// Boundary triangles recovered by an advancing-front fill of their cavity, the fallback
+    /// for the disks no pair of apexes can cone (interior Steiner points where the front has
+    /// no ear).
+    pub faces_by_front: usize,
     /// Boundary edges recovered by the flips of the edge phase.
     pub edges_by_flips: usize,
     /// Interior Steiner points boundary recovery added, including those that fell in a hole or
@@ -534,6 +538,7 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         faces_by_flips: stats.num_by_flips,
         faces_by_cavity: stats.num_by_cavity,
         faces_by_apex_cavity: stats.num_by_apex_cavity,
+        faces_by_front: stats.num_by_front,
         edges_by_flips: stats.num_edges_by_flips,
         steiner_recovery_added: stats.num_steiner_interior,
         min_dihedral_deg: dmin,

@@ -21,9 +21,14 @@
 //!    every tet around it in the cavity) joins the disk. What remains is filled by a cavity
 //!    grown to be star-shaped from two chosen apexes, one on each side, each moved off the
 //!    disk's normal when it must see walls the cavity cannot grow across.
-//! 4. A face that cannot be recovered is reported by [`crate::TetError::UnrecoverableFace`].
+//! 4. **Advancing front** ([`front`]), for the disks no pair of apexes cones (disks bent around
+//!    an edge, whose sheets hold constrained faces facing opposite ways): the cavity is filled
+//!    tet by tet from its boundary, with the disk as a two-sided wall inside and interior
+//!    Steiner points wherever the front has no ear.
+//! 5. A face that cannot be recovered is reported by [`crate::TetError::UnrecoverableFace`].
 
 mod apex;
+mod front;
 
 use crate::flips::{edge_key, face_key};
 use crate::tds::*;
@@ -70,6 +75,8 @@ pub struct RecoveryStats {
     pub num_by_cavity: usize,
     /// Faces recovered by a cavity grown to fit two chosen interior apexes.
     pub num_by_apex_cavity: usize,
+    /// Faces recovered by an advancing-front fill of their cavity ([`front`]).
+    pub num_by_front: usize,
     /// Constraint edges recovered by the flips of the edge phase.
     pub num_edges_by_flips: usize,
     /// Interior Steiner points added.
@@ -376,6 +383,9 @@ impl Sheets {
 /// low apex needs the smallest cavity; a higher one still sees a disk curved more strongly.
 const APEX_HEIGHTS: [f64; 6] = [0.05, 0.15, 0.4, 1.0, 2.5, 6.0];
 
+/// Passes of the phases of [`Recovery::run`], without and then with the advancing front.
+const MAX_PASSES: usize = 8;
+
 /// Growth steps of one apex attempt before it is given up.
 const MAX_APEX_GROWTH: usize = 64;
 
@@ -431,12 +441,22 @@ pub(crate) struct Recovery<'a> {
     pub budget: usize,
     /// Maximum number of interior Steiner points.
     pub max_steiner: usize,
+    /// The phases end with the advancing-front fill ([`front`]) instead of the apex cavities.
+    use_front: bool,
 }
 
 impl<'a> Recovery<'a> {
     pub fn new(tds: &'a mut Tetrahedralization, cons: &'a Constraints, max_steiner: usize) -> Self {
         let budget = 50 * cons.tris.len() + 1000;
-        Recovery { tds, cons, stats: RecoveryStats::default(), scratch: Vec::new(), budget, max_steiner }
+        Recovery {
+            tds,
+            cons,
+            stats: RecoveryStats::default(),
+            scratch: Vec::new(),
+            budget,
+            max_steiner,
+            use_front: false,
+        }
     }
 
     fn edge_present(&mut self, a: u32, b: u32) -> bool {
@@ -453,25 +473,41 @@ impl<'a> Recovery<'a> {
     /// ([`Self::recover_edges_by_flips`]); the missing triangles whose three edges are present
     /// ([`Self::recover_closed_faces`]); the disks of missing triangles joined through missing
     /// edges ([`Self::recover_open_disks`]). The fallbacks within a phase go from the most local
-    /// (flips) to the widest (a cavity grown to fit chosen interior apexes).
+    /// (flips) to the widest (a cavity grown to fit chosen interior apexes); when
+    /// [`MAX_PASSES`] passes leave triangles missing, as many more take the advancing-front
+    /// fill of the disk's cavity ([`Self::recover_disk_by_front`]) in place of the apexes,
+    /// which have failed on those disks already.
     pub fn run(&mut self) -> Result<(), TetError> {
         self.stats.num_present_initially = self.tds.mark_constraints(self.cons);
+        // the advancing-front fill only once the cones have done what they can, so the inputs
+        // they recover are recovered as before, at the same cost
+        for use_front in [false, true] {
+            self.use_front = use_front;
+            if self.passes(MAX_PASSES)? {
+                return Ok(());
+            }
+        }
+        let first = (0..self.cons.tris.len() as u32).find(|&i| !self.face_present(self.cons.tris[i as usize]));
+        match first {
+            None => Ok(()),
+            Some(tri) => Err(TetError::UnrecoverableFace { tri }),
+        }
+    }
+
+    /// Up to `n` passes of the three phases of [`Self::run`]; true once no triangle is missing.
+    fn passes(&mut self, n: usize) -> Result<bool, TetError> {
         let ntri = self.cons.tris.len();
-        for _pass in 0..8 {
+        for _pass in 0..n {
             let missing: Vec<u32> =
                 (0..ntri as u32).filter(|&i| !self.face_present(self.cons.tris[i as usize])).collect();
             if missing.is_empty() {
-                return Ok(());
+                return Ok(true);
             }
             self.recover_edges_by_flips(&missing)?;
             let open = self.recover_closed_faces(&missing)?;
             self.recover_open_disks(&open)?;
         }
-        let first = (0..ntri as u32).find(|&i| !self.face_present(self.cons.tris[i as usize]));
-        match first {
-            None => Ok(()),
-            Some(tri) => Err(TetError::UnrecoverableFace { tri }),
-        }
+        Ok((0..ntri as u32).all(|i| self.face_present(self.cons.tris[i as usize])))
     }
 
     /// The edge phase: every missing edge of the missing triangles `missing`, in key order, as a
@@ -515,8 +551,10 @@ impl<'a> Recovery<'a> {
                 self.stats.num_by_flips += 1;
             } else if self.recover_disk(&[f])? {
                 self.stats.num_by_cavity += 1;
-            } else if self.recover_disk_by_apexes(&[f])? {
+            } else if !self.use_front && self.recover_disk_by_apexes(&[f])? {
                 self.stats.num_by_apex_cavity += 1;
+            } else if self.use_front && self.recover_disk_by_front(&[f])? {
+                self.stats.num_by_front += 1;
             }
         }
         Ok(open)
@@ -543,8 +581,10 @@ impl<'a> Recovery<'a> {
             }
             if self.recover_disk(&disk)? {
                 self.stats.num_by_cavity += disk.len();
-            } else if self.recover_disk_by_apexes(&disk)? {
+            } else if !self.use_front && self.recover_disk_by_apexes(&disk)? {
                 self.stats.num_by_apex_cavity += disk.len();
+            } else if self.use_front && self.recover_disk_by_front(&disk)? {
+                self.stats.num_by_front += disk.len();
             }
         }
         Ok(())
