@@ -383,8 +383,19 @@ impl Sheets {
 /// low apex needs the smallest cavity; a higher one still sees a disk curved more strongly.
 const APEX_HEIGHTS: [f64; 6] = [0.05, 0.15, 0.4, 1.0, 2.5, 6.0];
 
-/// Passes of the phases of [`Recovery::run`], without and then with the advancing front.
+/// Passes of the phases of [`Recovery::run`] without the advancing front.
 const MAX_PASSES: usize = 8;
+
+/// Passes with the advancing front after [`MAX_PASSES`]: a front that cannot close (a surface
+/// that crosses itself has no fill) costs far more than a cone, and the pipeline's layer retry
+/// is the cheaper answer to what two passes leave.
+const MAX_FRONT_PASSES: usize = 2;
+
+/// Tets per constraint triangle all advancing fronts of one recovery may cut: the fronts that
+/// close cut about a tet per face of their cavity, a few cavities per input; a surface that
+/// crosses itself makes fronts that never close, and this keeps them about as cheap as the
+/// cone attempts before them.
+const FRONT_TETS_PER_TRIANGLE: usize = 2;
 
 /// Growth steps of one apex attempt before it is given up.
 const MAX_APEX_GROWTH: usize = 64;
@@ -443,6 +454,8 @@ pub(crate) struct Recovery<'a> {
     pub max_steiner: usize,
     /// The phases end with the advancing-front fill ([`front`]) instead of the apex cavities.
     use_front: bool,
+    /// Tets the advancing fronts may still cut, over all their attempts, failed ones included.
+    front_tets_left: usize,
 }
 
 impl<'a> Recovery<'a> {
@@ -456,6 +469,7 @@ impl<'a> Recovery<'a> {
             budget,
             max_steiner,
             use_front: false,
+            front_tets_left: FRONT_TETS_PER_TRIANGLE * cons.tris.len(),
         }
     }
 
@@ -474,16 +488,16 @@ impl<'a> Recovery<'a> {
     /// ([`Self::recover_closed_faces`]); the disks of missing triangles joined through missing
     /// edges ([`Self::recover_open_disks`]). The fallbacks within a phase go from the most local
     /// (flips) to the widest (a cavity grown to fit chosen interior apexes); when
-    /// [`MAX_PASSES`] passes leave triangles missing, as many more take the advancing-front
+    /// [`MAX_PASSES`] passes leave triangles missing, [`MAX_FRONT_PASSES`] more take the advancing-front
     /// fill of the disk's cavity ([`Self::recover_disk_by_front`]) in place of the apexes,
     /// which have failed on those disks already.
     pub fn run(&mut self) -> Result<(), TetError> {
         self.stats.num_present_initially = self.tds.mark_constraints(self.cons);
         // the advancing-front fill only once the cones have done what they can, so the inputs
         // they recover are recovered as before, at the same cost
-        for use_front in [false, true] {
+        for (use_front, n) in [(false, MAX_PASSES), (true, MAX_FRONT_PASSES)] {
             self.use_front = use_front;
-            if self.passes(MAX_PASSES)? {
+            if self.passes(n)? {
                 return Ok(());
             }
         }

@@ -41,21 +41,21 @@ pub(super) struct Filled {
 /// Fills the region bounded by `faces` (caller's vertex ids into `pts`; every face oriented
 /// with the region on its positive side; a face may appear in both orientations, then it is a
 /// wall inside the region) with positive tets, using at most `max_points` new interior points
-/// and at most `max_tets` tets. `None` when no face has an ear or room for a new point, or a
-/// budget runs out.
+/// and at most `max_tets` tets. `Err` with the number of tets cut when no face has an ear or
+/// room for a new point, or a budget runs out.
 pub(super) fn fill_region(
     pts: &[[f64; 3]],
     faces: &[[u32; 3]],
     base: u32,
     max_points: usize,
     max_tets: usize,
-) -> Option<Filled> {
+) -> Result<Filled, usize> {
     let mut fr = Front::new(pts, faces);
     let mut rows: Vec<[u32; 4]> = Vec::new();
     let mut stalled = 0usize;
     while rows.len() < max_tets {
         let Some(f) = fr.next_face() else {
-            return Some(fr.into_filled(rows, base));
+            return Ok(fr.into_filled(rows, base));
         };
         if let Some(v) = fr.best_ear(f) {
             rows.push(fr.cut(f, v));
@@ -67,14 +67,16 @@ pub(super) fn fill_region(
         if stalled > fr.num_live() {
             // no face has an ear: a new point in front of one makes one
             if fr.num_new() >= max_points {
-                return None;
+                return Err(rows.len());
             }
-            let (g, v) = fr.new_point_for(f).map(|v| (f, v)).or_else(|| fr.new_point())?;
+            let Some((g, v)) = fr.new_point_for(f).map(|v| (f, v)).or_else(|| fr.new_point()) else {
+                return Err(rows.len());
+            };
             rows.push(fr.cut(g, v));
             stalled = 0;
         }
     }
-    None
+    Err(rows.len())
 }
 
 /// The front: local vertices (the caller's first, new points after), the live faces in a
@@ -349,6 +351,9 @@ impl Front {
 /// other disks' recovery has changed).
 const TETS_PER_FACE: usize = 8;
 
+/// Largest cavity boundary (faces) the front takes: each ear's test is linear in the front.
+const MAX_FRONT_FACES: usize = 256;
+
 impl super::Recovery<'_> {
     /// Recovery of the missing disk `disk` (triangle ids) by an advancing-front fill of its
     /// cavity (the tets meeting it, closed over the constraint triangles they swallow) with the
@@ -363,6 +368,9 @@ impl super::Recovery<'_> {
         self.budget -= 1;
         let Some((parts, cav)) = self.closed_disk_cavity(disk) else { return Ok(false) };
         let Some(mut faces) = self.cavity_faces(&cav) else { return Ok(false) };
+        if faces.len() > MAX_FRONT_FACES || self.front_tets_left == 0 {
+            return Ok(false);
+        }
         // a disk triangle already a face of the cavity's boundary is on the front once, facing
         // into the cavity; the others are walls inside it, faced from both sides
         let on_boundary: FxHashSet<[u32; 3]> = faces.iter().map(|f| crate::flips::face_key(*f)).collect();
@@ -374,9 +382,17 @@ impl super::Recovery<'_> {
         }
         let room = self.max_steiner.saturating_sub(self.stats.num_steiner_interior);
         let base = self.tds.points.len() as u32;
-        let max_tets = TETS_PER_FACE * faces.len() + 100;
-        let Some(filled) = fill_region(&self.tds.points, &faces, base, room, max_tets) else { return Ok(false) };
-        Ok(matches!(self.commit_cavity(&cav, &filled.rows, &filled.points)?, super::Attempt::Done))
+        let max_tets = (TETS_PER_FACE * faces.len() + 100).min(self.front_tets_left);
+        match fill_region(&self.tds.points, &faces, base, room, max_tets) {
+            Ok(filled) => {
+                self.front_tets_left -= filled.rows.len();
+                Ok(matches!(self.commit_cavity(&cav, &filled.rows, &filled.points)?, super::Attempt::Done))
+            }
+            Err(cut) => {
+                self.front_tets_left -= cut;
+                Ok(false)
+            }
+        }
     }
 
     /// The boundary faces of the cavity `cav`, oriented into it; `None` when one is a hull
