@@ -61,10 +61,14 @@ pub struct LayerFlags {
     /// Gap fraction ε1 in [0, 0.5]: share of a narrow gap the layers may fill from each side.
     #[arg(long = "gap-fraction", value_name = "E", allow_hyphen_values = true)]
     pub gap_fraction: Option<f64>,
-    /// Isotropic transition ratio: a node stops when its next layer height would exceed this
-    /// many times the local front spacing (default 1; `inf` disables the rule).
+    /// Isotropic transition ratio: a column whose next layer height would exceed this many
+    /// times the local front spacing marches with that height instead (default 1; `inf`
+    /// disables the rule).
     #[arg(long = "transition-ratio", value_name = "T", allow_hyphen_values = true)]
     pub transition_ratio: Option<f64>,
+    /// Stop a column at the isotropic transition instead of capping its growth there.
+    #[arg(long = "transition-stop")]
+    pub transition_stop: bool,
     /// Patches that are viscous walls (comma-separated names; default: every patch that is not
     /// symmetry or farfield).
     #[arg(long, value_delimiter = ',', value_name = "P,..")]

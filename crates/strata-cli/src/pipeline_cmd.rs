@@ -131,6 +131,7 @@ fn layer_params(f: &LayerFlags) -> Result<(LayerParams, Stack)> {
     if let Some(t) = f.transition_ratio {
         p.transition_ratio = t;
     }
+    p.tuning.transition_stops = f.transition_stop;
     p.validate().context("boundary-layer parameters")?;
     Ok((p, stack))
 }

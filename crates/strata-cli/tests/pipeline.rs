@@ -311,7 +311,8 @@ fn mesh_into_polymesh_passes_openfoam_check_mesh() {
 }
 
 /// A coarse and a fine sphere with a stack whose last layers are taller than the fine
-/// sphere's edges: the fine sphere's nodes stop by the isotropic transition rule (a seed), the
+/// sphere's edges: with `--transition-stop` the fine sphere's nodes stop by the isotropic
+/// transition rule (a seed), the
 /// coarse sphere's reach their full count. The report lists the seeds with coordinates, all on
 /// the fine sphere, and `--debug` writes them as a point set.
 #[test]
@@ -324,7 +325,8 @@ fn layer_seeds_are_reported_and_written_as_points() {
     strata_io::write_surface(&input, &s, &strata_io::WriteOptions::default()).unwrap();
     let (out, rep, dbg) = (d.path().join("l.vtu"), d.path().join("r.json"), d.path().join("dbg"));
     let args = ["layers", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--report", rep.to_str().unwrap()];
-    let more = ["--first-height", "0.01", "--layers", "20", "--debug", dbg.to_str().unwrap(), "--quiet"];
+    let more =
+        ["--first-height", "0.01", "--layers", "20", "--transition-stop", "--debug", dbg.to_str().unwrap(), "--quiet"];
     run(&[&args[..], &more[..]].concat()).unwrap();
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
     let seeds = &r["layers"]["seeds"];
@@ -342,7 +344,7 @@ fn layer_seeds_are_reported_and_written_as_points() {
     // the whole mesh reports the same seeds (its layer cells have moved into the mesh by then)
     let (mesh, mrep) = (d.path().join("m.vtu"), d.path().join("m.json"));
     let args = ["mesh", input.to_str().unwrap(), "-o", mesh.to_str().unwrap(), "--report", mrep.to_str().unwrap()];
-    run(&[&args[..], &more[..4], &["--quiet"]].concat()).unwrap();
+    run(&[&args[..], &more[..5], &["--quiet"]].concat()).unwrap();
     let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&mrep).unwrap()).unwrap();
     assert_eq!(m["layers"]["seeds"], r["layers"]["seeds"]);
 }

@@ -4,8 +4,13 @@
 //! the signed fluid angle (the node class), the magnitude is the visibility angle, so with
 //! `θ_max = Q(d)`: `α = 1 + sin θ_max` (concave), `1 − sin θ_max` (convex), `1` (flat, saddle),
 //! clamped to `[α_min, α_max]` and smoothed in log space over the 1-ring (Jacobi).
-//! A node whose next height exceeds `transition_ratio ×` its local front spacing stops
-//! (isotropic transition to the tetrahedra).
+//! A node whose next height would exceed `transition_ratio ×` its local front spacing `S_i`
+//! (the isotropic transition to the tetrahedra) marches with the height `transition_ratio ×
+//! S_i` instead: its growth is capped there, its layer count kept ([`LayerTuning::transition_stops`]
+//! restores the stop). The capped height is never above the geometric one, so a capped stack
+//! is never taller than the stack asked for.
+//!
+//! [`LayerTuning::transition_stops`]: crate::params::LayerTuning::transition_stops
 
 use crate::classify::FrontGeometry;
 use crate::directions::q_angle_deg;
@@ -48,8 +53,9 @@ pub struct StepScratch {
     divisor: Vec<f64>,
 }
 
-/// Computes `front.node_step` for the active nodes of layer `m` (1-based) and stops the nodes
-/// that reach the isotropic transition.
+/// Computes `front.node_step` for the active nodes of layer `m` (1-based), capped at the
+/// isotropic transition (or, with [`crate::params::LayerTuning::transition_stops`], stopping
+/// the nodes that reach it).
 pub fn compute_steps(front: &mut Front, geo: &FrontGeometry, m: u32, p: &ResolvedParams) {
     compute_steps_with(front, geo, m, p, &mut StepScratch::default());
 }
@@ -206,8 +212,79 @@ fn compute_steps_impl(
         let a = if la == 0.0 { alpha_one } else { la.exp().clamp(t.alpha_min, t.alpha_max) };
         let h = a * grow * front.node_h0[i];
         front.node_step[i] = h;
-        if h > ratio * geo.spacing[i] {
+        if h > ratio * geo.spacing[i] && t.transition_stops {
             front.stop(i, StopReason::Transition);
+        }
+    }
+    if !t.transition_stops {
+        cap_at_transition(front, geo, ratio, active, log_a, next);
+    }
+}
+
+/// Jacobi sweeps of the smoothing of the transition cap ([`cap_at_transition`]). On A319
+/// coarse at h0 = 0.5 mm, 20 layers, 3 sweeps (as for ln α) leave 130 inverted, intersecting
+/// or too close columns on the finely meshed nose flanks, 6 or more none (the same columns as
+/// without any transition rule).
+pub const TRANSITION_CAP_SMOOTHING_ITERS: u32 = 8;
+
+/// The growth cap at the isotropic transition: per active node the factor
+/// `c = min(1, ratio × S_i / h_i)` that brings its step `h_i` down to `ratio ×` its front
+/// spacing `S_i`, smoothed in log space by [`TRANSITION_CAP_SMOOTHING_ITERS`] Jacobi sweeps `ln c ← ½ ln c + ½ · mean of
+/// the active neighbours' ln c` (as ln α), then applied: `h_i ← c̃_i · h_i`. The capped
+/// steps follow the spacing, and the edge lengths of a surface mesh vary by tens of per cent
+/// from node to node: applied node by node, the cap turns that noise into a rough step field
+/// whose front wrinkles within a few layers once the steps are as long as the edges (A319 at
+/// h0 = 0.5 mm: inverted and intersecting prisms on finely meshed parts of the nose, where
+/// the uncapped steps march cleanly). The smoothed factor spreads each cap over a few rings
+/// and lowers the neighbours' steps towards it; a node at the edge of a capped zone may keep
+/// a step somewhat above `ratio × S_i`. Nothing happens (bit for bit) when no node is capped.
+/// `log_c` and `next` are work arrays; `active` flags the active nodes.
+fn cap_at_transition(
+    front: &mut Front,
+    geo: &FrontGeometry,
+    ratio: f64,
+    active: &[bool],
+    log_c: &mut Vec<f64>,
+    next: &mut Vec<f64>,
+) {
+    let nn = front.num_nodes();
+    log_c.clear();
+    log_c.resize(nn, 0.0);
+    let mut capped = false;
+    for i in 0..nn {
+        let cap = ratio * geo.spacing[i];
+        if active[i] && front.node_step[i] > cap {
+            log_c[i] = (cap / front.node_step[i]).ln();
+            capped = true;
+        }
+    }
+    if !capped {
+        return;
+    }
+    let nbrs = &front.node_nbrs;
+    for _ in 0..TRANSITION_CAP_SMOOTHING_ITERS {
+        next.clear();
+        next.extend_from_slice(log_c);
+        for i in 0..nn {
+            if !active[i] {
+                continue;
+            }
+            let (mut s, mut c) = (0.0, 0usize);
+            for j in nbrs.row(i) {
+                if active[j.idx()] {
+                    s += log_c[j.idx()];
+                    c += 1;
+                }
+            }
+            if c > 0 {
+                next[i] = 0.5 * log_c[i] + 0.5 * s / c as f64;
+            }
+        }
+        std::mem::swap(log_c, next);
+    }
+    for i in 0..nn {
+        if active[i] && log_c[i] != 0.0 {
+            front.node_step[i] *= log_c[i].exp();
         }
     }
 }
@@ -254,7 +331,7 @@ mod tests {
             if front.is_active(i) {
                 let a = if log_a[i] == 0.0 { 1.0 } else { log_a[i].exp() }.clamp(t.alpha_min, t.alpha_max);
                 front.node_step[i] = a * p.growth.powi(m as i32 - 1) * front.node_h0[i];
-                if front.node_step[i] > p.transition_ratio * geo.spacing[i] {
+                if front.node_step[i] > p.transition_ratio * geo.spacing[i] && t.transition_stops {
                     front.stop(i, StopReason::Transition);
                 }
             }

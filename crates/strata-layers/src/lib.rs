@@ -72,6 +72,16 @@
 //! * The full direction smoothing runs every third layer (layers 1, 4, 7, ...); the layers
 //!   between carry its change over to their fresh directions and repair it with two global
 //!   iterations ([`smooth::reuse_smoothing`], `LayerTuning::direction_smoothing_period`).
+//! * The isotropic transition caps a column's growth instead of stopping it: a node whose
+//!   next layer would be thicker than `transition_ratio ×` its front spacing marches with
+//!   that height (the cap smoothed over a few rings, [`distances`]), so it keeps its layer
+//!   count. The near-wall layers, which carry the y+ of the setting, are the same either way;
+//!   a stop would add nothing but a criterion-4 ramp of pyramids and tets around every such
+//!   node (hundreds of columns losing layers on A319 at h0 = 0.5 mm, where 93 mm of stack
+//!   meets 20 mm CAD faces; 6 % of the hemisphere-cylinder at its RANS setting, on the
+//!   0.002 D edges of the aft-closure tip), while the capped layers are isotropic prisms,
+//!   the cells a tet region would put there. A capped stack is never taller than the stack
+//!   asked for. `LayerTuning::transition_stops` restores the stop.
 //! * The gap rule only acts on an actual ray hit on a face that faces the ray.
 //! * The proximity test (algorithms.md §5.6, item 3) counts a front face only when the layer
 //!   brings it closer to the node by a fifth of the node's step or more

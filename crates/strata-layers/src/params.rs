@@ -77,6 +77,11 @@ pub struct LayerTuning {
     pub smoothing_max_angle_deg: f64,
     /// Jacobi iterations of the log-α distance smoothing.
     pub distance_smoothing_iters: u32,
+    /// What a node does whose next layer would be thicker than `transition_ratio ×` its
+    /// front spacing: `false` (the default) marches it with that height instead (its
+    /// growth capped at the isotropic transition, see [`crate::distances`]); `true` stops it
+    /// with [`crate::StopReason::Transition`] (the paper's reading).
+    pub transition_stops: bool,
     /// Elements whose relative node-wise ρ (ρ(p) divided by the shape of the element's bottom
     /// face, so that poor input triangles do not stop their columns) falls below this stop
     /// their worst node (paper: 0.1 on plain ρ). At a node whose direction before smoothing
@@ -135,6 +140,7 @@ impl Default for LayerTuning {
             warm_start_deg: 0.0,
             smoothing_max_angle_deg: 50.0,
             distance_smoothing_iters: 3,
+            transition_stops: false,
             quality_stop: 0.1,
             proximity_factor: 0.3,
             gap_min_factor: 0.0,

@@ -200,17 +200,57 @@ fn count(out: &strata_layers::LayerOutput, r: StopReason) -> usize {
     out.node_stop.iter().filter(|&&x| x == r).count()
 }
 
-/// Isotropic transition: with h0 large against the spacing, columns stop with `Transition`,
-/// pyramids/tets close them, and criterion 4 keeps neighbours within one layer (checked in run).
+/// Isotropic transition with the stop of the paper (`transition_stops`): with h0 large
+/// against the spacing, columns stop with `Transition`, pyramids/tets close them, and
+/// criterion 4 keeps neighbours within one layer (checked in run).
 #[test]
 fn transition_and_criterion_four() {
     let s = box_surface([0.0; 3], [1.0; 3], 8); // spacing 0.125
-    let out = run("transition", &s, &LayerParams { first_height: Some(0.02), num_layers: 20, ..Default::default() });
+    let mut params = LayerParams { first_height: Some(0.02), num_layers: 20, ..Default::default() };
+    params.tuning.transition_stops = true;
+    let out = run("transition", &s, &params);
     assert!(count(&out, StopReason::Transition) > 0);
     assert!(out.stats.full_layer_fraction < 0.5);
     // no transition at the default ratio with a tiny h0
     let out = run("no_transition", &s, &LayerParams { first_height: Some(1e-4), num_layers: 10, ..Default::default() });
     assert_eq!(out.stats.full_layer_fraction, 1.0);
+}
+
+/// The default growth cap at the isotropic transition, on a box of spacing 0.125 with
+/// `transition_ratio` 0.25 (the cap starts at 0.031) and h0 = 0.02, 10 layers (geometric
+/// stack h0 (μ^10 − 1)/(μ − 1) = 0.52, last layer 0.103): where the stop of the paper stops
+/// columns, every column keeps its 10 layers, no layer is thicker than the geometric one, and
+/// the cap holds the last layers well below it.
+#[test]
+fn transition_caps_growth() {
+    let s = box_surface([0.0; 3], [1.0; 3], 8);
+    let mut params =
+        LayerParams { first_height: Some(0.02), num_layers: 10, transition_ratio: 0.25, ..Default::default() };
+    params.tuning.transition_stops = true;
+    let stopped = run("transition_stop", &s, &params);
+    assert!(count(&stopped, StopReason::Transition) > 0);
+    params.tuning.transition_stops = false;
+    let out = run("transition_cap", &s, &params);
+    assert_eq!(count(&out, StopReason::Transition), 0);
+    assert_eq!(out.stats.full_layer_fraction, 1.0);
+    // per column: its stack height and its last layer's thickness, sorted
+    let (mut stacks, mut lasts) = (Vec::new(), Vec::new());
+    for n in 0..out.node_layers.len() {
+        let col = out.columns.row(n);
+        let p = |k: usize| out.mesh.points[col[k].idx()];
+        let len =
+            |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        stacks.push((1..col.len()).map(|k| len(p(k - 1), p(k))).sum::<f64>());
+        lasts.push(len(p(col.len() - 2), p(col.len() - 1)));
+    }
+    stacks.sort_by(f64::total_cmp);
+    lasts.sort_by(f64::total_cmp);
+    let (median_stack, median_last) = (stacks[stacks.len() / 2], lasts[lasts.len() / 2]);
+    let (max_stack, max_last) = (stacks[stacks.len() - 1], lasts[lasts.len() - 1]);
+    eprintln!("stack median {median_stack} max {max_stack}; last layer median {median_last} max {max_last}");
+    // (α up to 2 lengthens concave columns; the box has none)
+    assert!(max_stack <= 0.52 && max_last <= 0.104, "stack {max_stack}, last layer {max_last}");
+    assert!(median_stack < 0.4 && median_last < 0.06, "stack {median_stack}, last layer {median_last}");
 }
 
 /// A wall next to a farfield patch: the border nodes stop (`Boundary`), the farfield
