@@ -134,6 +134,7 @@ fn layer_params(f: &LayerFlags) -> Result<(LayerParams, Stack)> {
     if let Some(s) = f.fans {
         p.tuning.fans = s.is_on();
     }
+    p.tuning.transition_stops = f.transition_stop;
     p.validate().context("boundary-layer parameters")?;
     Ok((p, stack))
 }
