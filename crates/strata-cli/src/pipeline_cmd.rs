@@ -633,6 +633,7 @@ struct CaseFile {
 struct PatchKeys {
     layers: Option<u32>,
     first_height: Option<f64>,
+    growth: Option<f64>,
 }
 
 /// The `[wake]` section of a case file.
@@ -716,7 +717,7 @@ fn apply_case_file(path: &Path, a: &mut MeshArgs) -> Result<()> {
         .into_iter()
         .map(|(pattern, k)| strata::patches::PatchRule {
             pattern,
-            stack: strata::patches::PatchStack { layers: k.layers, first_height: k.first_height },
+            stack: strata::patches::PatchStack { layers: k.layers, first_height: k.first_height, growth: k.growth },
         })
         .collect();
     if let (None, Some(w)) = (&a.wake, c.wake) {

@@ -201,7 +201,6 @@ fn compute_steps_impl(
             }
         }
     }
-    let grow = p.growth.powi(m as i32 - 1);
     let ratio = p.transition_ratio;
     // exp(±0) = 1 exactly: where smoothing left ln α = 0, α is 1 clamped
     for i in 0..nn {
@@ -210,7 +209,7 @@ fn compute_steps_impl(
         }
         let la = log_a[i];
         let a = if la == 0.0 { alpha_one } else { la.exp().clamp(t.alpha_min, t.alpha_max) };
-        let h = a * grow * front.node_h0[i];
+        let h = a * front.growth(i, p.growth).powi(m as i32 - 1) * front.node_h0[i];
         front.node_step[i] = h;
         if h > ratio * geo.spacing[i] && t.transition_stops {
             front.stop(i, StopReason::Transition);
@@ -330,7 +329,7 @@ mod tests {
         for i in 0..nn {
             if front.is_active(i) {
                 let a = if log_a[i] == 0.0 { 1.0 } else { log_a[i].exp() }.clamp(t.alpha_min, t.alpha_max);
-                front.node_step[i] = a * p.growth.powi(m as i32 - 1) * front.node_h0[i];
+                front.node_step[i] = a * front.growth(i, p.growth).powi(m as i32 - 1) * front.node_h0[i];
                 if front.node_step[i] > p.transition_ratio * geo.spacing[i] && t.transition_stops {
                     front.stop(i, StopReason::Transition);
                 }

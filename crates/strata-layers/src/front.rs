@@ -123,6 +123,10 @@ pub struct Front {
     pub node_step: Vec<f64>,
     /// First-layer height of each node (h0, lowered by the gap rule).
     pub node_h0: Vec<f64>,
+    /// Growth ratio μ of each node's stack when per-vertex values are given
+    /// ([`crate::LayerParams::vertex_growth`]); empty: the global μ everywhere. See
+    /// [`Front::growth`].
+    pub node_growth: Vec<f64>,
     /// Layers completed.
     pub node_layer: Vec<u32>,
     /// Active or stopped (with the reason).
@@ -160,6 +164,12 @@ impl Front {
     pub fn is_active(&self, n: usize) -> bool {
         self.node_state[n] == NodeState::Active
     }
+    /// The growth ratio of node `n`'s stack: its own if per-vertex values are set, else `global`.
+    #[inline]
+    pub fn growth(&self, n: usize, global: f64) -> f64 {
+        self.node_growth.get(n).copied().unwrap_or(global)
+    }
+
     /// Stops node `n` (no-op when already stopped).
     #[inline]
     pub fn stop(&mut self, n: usize, r: StopReason) {
@@ -309,6 +319,7 @@ impl Front {
             node_dir: vec![[0.0; 3]; nn],
             node_step: vec![0.0; nn],
             node_h0: vec![h0; nn],
+            node_growth: Vec::new(),
             node_layer: vec![0; nn],
             node_state,
             node_class: vec![NodeClass::Flat; nn],

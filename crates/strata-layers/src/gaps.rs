@@ -349,6 +349,34 @@ fn face_normals(pts: &[[f64; 3]], tris: &[[u32; 3]]) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// A node's geometric stack: first height `h0`, growth `μ` (the node's own, see
+/// [`Front::node_growth`]) and `n` layers.
+struct Stack {
+    h0: f64,
+    mu: f64,
+    /// `h0 (μ^n − 1)/(μ − 1)`, the full stack height (`n h0` at μ = 1).
+    height: f64,
+    /// `Σ μ^k + GAP_CLEARANCE_LAYERS μ^(n−1)`: the gap-limited stack plus one top layer is
+    /// `ε1 d_G` (see the module docs), so two facing stacks stay at least two top-layer heights
+    /// apart even at ε1 = 0.5.
+    gap_denominator: f64,
+}
+
+impl Stack {
+    fn new(h0: f64, mu: f64, n: i32) -> Self {
+        let sum_mu = if mu > 1.0 { (mu.powi(n) - 1.0) / (mu - 1.0) } else { n as f64 };
+        Self { h0, mu, height: h0 * sum_mu, gap_denominator: sum_mu + GAP_CLEARANCE_LAYERS * mu.powi(n - 1) }
+    }
+
+    /// How far the stack reaches at front spacing `s`: its height, or the height where its
+    /// layers reach the isotropic size `s` if that comes first.
+    fn reach(&self, s: f64) -> f64 {
+        let (h0, mu) = (self.h0, self.mu);
+        let h_iso = if mu > 1.0 { ((s * mu - h0) / (mu - 1.0)).max(h0) } else { self.height };
+        self.height.min(h_iso)
+    }
+}
+
 /// Lowers `front.node_h0` where a gap is found, with the gaps measured to the triangles
 /// `tris` over `points` (the committed front and the boundary). Returns the number of nodes
 /// lowered. The rays and the nearest-opposing-face search both use per-cone hierarchies
@@ -366,14 +394,9 @@ pub fn apply_gap_rule(
         return 0;
     }
     let nn = front.num_nodes();
-    let mu = p.growth;
     let h0 = p.first_height;
     let n = p.num_layers as i32;
-    let sum_mu = if mu > 1.0 { (mu.powi(n) - 1.0) / (mu - 1.0) } else { n as f64 };
-    let stack = h0 * sum_mu;
-    // The gap-limited stack plus one top layer is ε1·d_G (see the module docs): two facing
-    // stacks then stay at least two top-layer heights apart even at ε1 = 0.5.
-    let gap_denominator = sum_mu + GAP_CLEARANCE_LAYERS * mu.powi(n - 1);
+    let stack_of = |i: usize| Stack::new(h0, front.growth(i, p.growth), n);
     let normals = face_normals(points, tris);
     let buckets = NormalBuckets::new(points, tris, &normals);
     // Per node the gap distance d_G (a pure function of the committed front), in parallel;
@@ -382,10 +405,9 @@ pub fn apply_gap_rule(
         if !front.is_active(i) {
             return f64::INFINITY;
         }
+        let st = stack_of(i);
         let s = geo.spacing[i];
-        let h_iso = if mu > 1.0 { ((s * mu - h0) / (mu - 1.0)).max(h0) } else { stack };
-        let l = stack.min(h_iso);
-        let len = 2.0 * l;
+        let len = 2.0 * st.reach(s);
         let ring = front.node_faces.row(i);
         let x = front.node_pos[i];
         let mut d_g = f64::INFINITY;
@@ -442,12 +464,11 @@ pub fn apply_gap_rule(
         if !front.is_active(i) {
             continue;
         }
-        let s = geo.spacing[i];
-        let h_iso = if mu > 1.0 { ((s * mu - h0) / (mu - 1.0)).max(h0) } else { stack };
-        let len = 2.0 * stack.min(h_iso);
+        let st = Stack::new(h0, front.growth(i, p.growth), n);
+        let len = 2.0 * st.reach(geo.spacing[i]);
         let d_g = gaps[i];
         if d_g < len {
-            let h = p.gap_fraction * d_g / gap_denominator;
+            let h = p.gap_fraction * d_g / st.gap_denominator;
             if h < front.node_h0[i] {
                 front.node_h0[i] = h;
                 lowered += 1;

@@ -262,6 +262,11 @@ pub fn generate_layers_with_limits(
     }
     let rp = params.resolve(surface, walls)?;
     let mut front = build_front_in_locality_order(surface, walls, rp.first_height)?;
+    if !params.vertex_growth.is_empty() {
+        front.node_growth = (0..front.num_nodes())
+            .map(|i| params.vertex_growth.get(front.node_base[i].idx()).copied().unwrap_or(rp.growth))
+            .collect();
+    }
     if !params.vertex_first_height.is_empty() {
         for i in 0..front.num_nodes() {
             if let Some(&h) = params.vertex_first_height.get(front.node_base[i].idx()) {

@@ -133,6 +133,8 @@ pub(crate) fn march(
     let mut reserved = false;
     // the fans change the front's nodes and faces after the first layer
     let mut topology_changed = false;
+    // the intersection skin looks ahead as far as the fastest-growing stack goes
+    let max_growth = front.node_growth.iter().copied().fold(p.growth, f64::max);
     for m in 1..=p.num_layers {
         p.progress.report("layers", u64::from(m - 1), u64::from(p.num_layers));
         let t0 = Instant::now();
@@ -305,7 +307,7 @@ pub(crate) fn march(
             dirty_face[f] = front.faces[f].iter().any(|n| moving[n.idx()]);
         }
         let mut passes = 0;
-        checker.set_layers_left(p.num_layers - m, p.growth);
+        checker.set_layers_left(p.num_layers - m, max_growth);
         loop {
             let te = Instant::now();
             stops.clear();

@@ -36,6 +36,9 @@ pub struct LayerParams {
     /// Per surface vertex: its first-layer height, replacing `h0` there (per-patch settings;
     /// the gap rule may still lower it). Empty: `h0` everywhere.
     pub vertex_first_height: Vec<f64>,
+    /// Per surface vertex: its growth ratio, replacing `growth` there (per-patch settings).
+    /// Empty: `growth` everywhere.
+    pub vertex_growth: Vec<f64>,
 }
 
 impl Default for LayerParams {
@@ -49,6 +52,7 @@ impl Default for LayerParams {
             tuning: LayerTuning::default(),
             progress: Progress::default(),
             vertex_first_height: Vec::new(),
+            vertex_growth: Vec::new(),
         }
     }
 }
@@ -203,6 +207,9 @@ impl LayerParams {
         }
         if let Some(&h) = self.vertex_first_height.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
             return Err(bad("vertex_first_height", h, "must be finite and > 0"));
+        }
+        if let Some(&mu) = self.vertex_growth.iter().find(|mu| !(mu.is_finite() && (1.0..=10.0).contains(*mu))) {
+            return Err(bad("vertex_growth", mu, "must be finite, >= 1 and <= 10"));
         }
         if !(self.growth.is_finite() && self.growth >= 1.0) {
             return Err(bad("growth", self.growth, "must be finite and >= 1"));

@@ -1,13 +1,15 @@
 //! Per-patch layer settings (`[patch."NAME"]` sections of a case file, `NAME` a glob with `*`
-//! and `?`): a layer count (`layers = 0` for a wall without layers) and a first height per
-//! wall patch, turned into per-vertex values for the layer stage. Two sections may match one
-//! patch only if they set different keys.
+//! and `?`): a layer count (`layers = 0` for a wall without layers), a first height and a
+//! growth ratio per wall patch, turned into per-vertex values for the layer stage. Two
+//! sections may match one patch only if they set different keys.
 //!
-//! A vertex on several wall patches takes the smallest count and the smallest first height of
-//! them, so the shared edge has one column and no crack; criterion 4 then ramps the count
-//! across the edge one layer per ring, and the first heights are graded from the edge by at
-//! most [`FIRST_HEIGHT_GRADE`] per edge of the wall (a first-cell height that jumps by a
-//! factor ten from one column to the next is a solver's problem, not a geometric one).
+//! A vertex on several wall patches takes the smallest count, the smallest first height and
+//! the smallest growth of them, so the shared edge has one column and no crack; criterion 4
+//! then ramps the count across the edge one layer per ring, the first heights are graded from
+//! the edge by at most [`FIRST_HEIGHT_GRADE`] per edge of the wall (a first-cell height that
+//! jumps by a factor ten from one column to the next is a solver's problem, not a geometric
+//! one), and the growths by at most `FIRST_HEIGHT_GRADE^(1/(n_l − 1))` per edge, so that the
+//! growth alone changes the top layer of two neighbouring columns by at most that grade too.
 
 use serde::Serialize;
 use strata_mesh::{SurfaceMesh, VertexId};
@@ -24,6 +26,8 @@ pub struct PatchStack {
     pub layers: Option<u32>,
     /// First-layer height on the patch (input units).
     pub first_height: Option<f64>,
+    /// Growth ratio μ of the stack on the patch.
+    pub growth: Option<f64>,
 }
 
 /// A section: the glob it applies to and its settings.
@@ -67,13 +71,21 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
 /// sets on the same patch (two globs overlapping), is refused naming the file and the patches.
 pub fn resolve(file: &str, s: &SurfaceMesh, rules: &[PatchRule]) -> Result<Vec<PatchStack>, Error> {
     let mut out = vec![PatchStack::default(); s.patches.len()];
-    let mut set_by: Vec<[Option<&str>; 2]> = vec![[None, None]; s.patches.len()];
+    let mut set_by: Vec<[Option<&str>; 3]> = vec![[None; 3]; s.patches.len()];
     let names: Vec<&str> = s.patches.iter().map(|p| p.name.as_str()).collect();
     for r in rules {
         if let Some(h) = r.stack.first_height {
             if !(h.is_finite() && h > 0.0) {
                 return Err(Error::Params(format!(
                     "{file}: [patch.\"{}\"] first_height {h} must be a positive number",
+                    r.pattern
+                )));
+            }
+        }
+        if let Some(mu) = r.stack.growth {
+            if !(mu.is_finite() && (1.0..=10.0).contains(&mu)) {
+                return Err(Error::Params(format!(
+                    "{file}: [patch.\"{}\"] growth {mu} must be a number in [1, 10]",
                     r.pattern
                 )));
             }
@@ -87,7 +99,8 @@ pub fn resolve(file: &str, s: &SurfaceMesh, rules: &[PatchRule]) -> Result<Vec<P
             });
         }
         for k in hits {
-            for (key, given) in [(0, r.stack.layers.is_some()), (1, r.stack.first_height.is_some())] {
+            let given = [r.stack.layers.is_some(), r.stack.first_height.is_some(), r.stack.growth.is_some()];
+            for (key, given) in given.into_iter().enumerate() {
                 if !given {
                     continue;
                 }
@@ -95,7 +108,7 @@ pub fn resolve(file: &str, s: &SurfaceMesh, rules: &[PatchRule]) -> Result<Vec<P
                     return Err(Error::Params(format!(
                         "{file}: patch {} gets {} from both [patch.\"{other}\"] and [patch.\"{}\"]",
                         names[k],
-                        ["layers", "first_height"][key],
+                        ["layers", "first_height", "growth"][key],
                         r.pattern
                     )));
                 }
@@ -106,6 +119,9 @@ pub fn resolve(file: &str, s: &SurfaceMesh, rules: &[PatchRule]) -> Result<Vec<P
             }
             if r.stack.first_height.is_some() {
                 out[k].first_height = r.stack.first_height;
+            }
+            if r.stack.growth.is_some() {
+                out[k].growth = r.stack.growth;
             }
         }
     }
@@ -140,13 +156,32 @@ pub fn vertex_first_heights(s: &SurfaceMesh, walls: &[bool], per_patch: &[PatchS
     if per_patch.iter().all(|p| p.first_height.is_none()) {
         return Vec::new();
     }
+    graded_minimum(s, walls, |p| per_patch.get(p).and_then(|x| x.first_height).unwrap_or(h0), FIRST_HEIGHT_GRADE, h0)
+}
+
+/// Per surface vertex: the growth ratio, `mu` unless a wall patch around it sets one (the
+/// smallest of them), then graded along the wall edges so that `μ_v ≤ g μ_u` over every edge,
+/// `g = FIRST_HEIGHT_GRADE^(1/(n − 1))` for `n` layers (the growth alone then changes the top
+/// layer `h0 μ^(n−1)` of two neighbours by at most [`FIRST_HEIGHT_GRADE`]). Empty when no patch
+/// sets one.
+pub fn vertex_growths(s: &SurfaceMesh, walls: &[bool], per_patch: &[PatchStack], mu: f64, n: u32) -> Vec<f64> {
+    if per_patch.iter().all(|p| p.growth.is_none()) {
+        return Vec::new();
+    }
+    let grade = FIRST_HEIGHT_GRADE.powf(1.0 / f64::from(n.max(2) - 1));
+    graded_minimum(s, walls, |p| per_patch.get(p).and_then(|x| x.growth).unwrap_or(mu), grade, mu)
+}
+
+/// Per surface vertex: the smallest `value(patch)` of the wall patches around it, then lowered
+/// to the fixed point of `x_v ≤ grade · x_u` over every wall edge; `default` off the wall.
+fn graded_minimum(s: &SurfaceMesh, walls: &[bool], value: impl Fn(usize) -> f64, grade: f64, default: f64) -> Vec<f64> {
     let mut h = vec![f64::INFINITY; s.points.len()];
     let mut wall_tris: Vec<[VertexId; 3]> = Vec::new();
     for (t, p) in s.tris.iter().zip(&s.tri_patch) {
         if !walls.get(p.idx()).copied().unwrap_or(false) {
             continue;
         }
-        let hp = per_patch.get(p.idx()).and_then(|x| x.first_height).unwrap_or(h0);
+        let hp = value(p.idx());
         for v in t {
             h[v.idx()] = h[v.idx()].min(hp);
         }
@@ -160,7 +195,7 @@ pub fn vertex_first_heights(s: &SurfaceMesh, walls: &[bool], per_patch: &[PatchS
             for k in 0..3 {
                 let (a, b) = (t[k].idx(), t[(k + 1) % 3].idx());
                 for (x, y) in [(a, b), (b, a)] {
-                    let lim = FIRST_HEIGHT_GRADE * h[y];
+                    let lim = grade * h[y];
                     if h[x] > lim {
                         h[x] = lim;
                         changed = true;
@@ -174,7 +209,7 @@ pub fn vertex_first_heights(s: &SurfaceMesh, walls: &[bool], per_patch: &[PatchS
     }
     for x in &mut h {
         if !x.is_finite() {
-            *x = h0;
+            *x = default;
         }
     }
     h
@@ -210,8 +245,8 @@ mod tests {
     fn the_smallest_setting_wins_on_shared_vertices_and_heights_are_graded() {
         let s = two_patch_box();
         let rules = [
-            PatchRule { pattern: "t*".into(), stack: PatchStack { layers: Some(5), first_height: Some(1e-4) } },
-            PatchRule { pattern: "sides".into(), stack: PatchStack { layers: None, first_height: None } },
+            PatchRule { pattern: "t*".into(), stack: PatchStack { layers: Some(5), first_height: Some(1e-4), growth: None } },
+            PatchRule { pattern: "sides".into(), stack: PatchStack::default() },
         ];
         let per = resolve("box", &s, &rules).unwrap();
         assert_eq!(per[1].layers, Some(5));
@@ -229,6 +264,13 @@ mod tests {
         // one ring below the top edge: graded, not jumping to 1e-3
         let ring = s.points.iter().position(|p| p[2] == 0.75 && p[0] == 0.0 && p[1] == 0.5).unwrap();
         assert!((h[ring] - 1.2e-4).abs() < 1e-12, "{}", h[ring]);
+        // growth 1.05 on the top against 1.3 elsewhere, 11 layers: graded by 1.2^(1/10) per edge
+        let per = vec![PatchStack::default(), PatchStack { growth: Some(1.05), ..Default::default() }];
+        let mu = vertex_growths(&s, &[true, true], &per, 1.3, 11);
+        assert_eq!(mu[ring], 1.05 * 1.2f64.powf(0.1));
+        for (v, p) in s.points.iter().enumerate() {
+            assert!(mu[v] >= 1.05 && mu[v] <= 1.3 && (p[2] < 1.0 || mu[v] == 1.05), "{p:?}: {}", mu[v]);
+        }
     }
 
     #[test]
@@ -237,9 +279,12 @@ mod tests {
         let r = [PatchRule { pattern: "wing_*".into(), stack: PatchStack::default() }];
         let e = resolve("box.stl", &s, &r).unwrap_err().to_string();
         assert!(e.contains("wing_*") && e.contains("sides, top"), "{e}");
-        let r = [PatchRule { pattern: "top".into(), stack: PatchStack { layers: None, first_height: Some(-1.0) } }];
+        let r = [PatchRule { pattern: "top".into(), stack: PatchStack { first_height: Some(-1.0), ..Default::default() } }];
         assert!(resolve("box.stl", &s, &r).is_err());
-        let five = PatchStack { layers: Some(5), first_height: None };
+        let r = [PatchRule { pattern: "top".into(), stack: PatchStack { growth: Some(0.9), ..Default::default() } }];
+        let e = resolve("box.stl", &s, &r).unwrap_err().to_string();
+        assert!(e.contains("growth 0.9"), "{e}");
+        let five = PatchStack { layers: Some(5), ..Default::default() };
         let r =
             [PatchRule { pattern: "t*".into(), stack: five.clone() }, PatchRule { pattern: "*p".into(), stack: five }];
         let e = resolve("box.stl", &s, &r).unwrap_err().to_string();

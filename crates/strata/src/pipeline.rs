@@ -592,7 +592,7 @@ pub fn plane_failure(
     f.with_debug("layers", DebugMesh::Volume(lay.mesh.clone())).with_debug("input", DebugMesh::Surface(s.clone()))
 }
 
-/// The per-vertex layer limits and the layer parameters with per-vertex first heights that
+/// The per-vertex layer limits and the layer parameters with per-vertex first heights and growths that
 /// `params.patch_rules` give on the prepared surface ([`crate::patches`]).
 fn patch_layer_settings(prepared: &PreparedSurface, params: &MeshParams) -> Result<(Vec<u32>, LayerParams), Failure> {
     let mut lp = params.layers.clone();
@@ -605,6 +605,7 @@ fn patch_layer_settings(prepared: &PreparedSurface, params: &MeshParams) -> Resu
         .map_err(|e| Failure::new(Stage::Params, e))?;
     let h0 = lp.resolve(s, &walls).map_err(|e| layer_failure(e, s, &prepared.warnings))?.first_height;
     lp.vertex_first_height = crate::patches::vertex_first_heights(s, &walls, &per, h0);
+    lp.vertex_growth = crate::patches::vertex_growths(s, &walls, &per, lp.growth, lp.num_layers);
     Ok((crate::patches::vertex_layer_limits(s, &walls, &per), lp))
 }
 

@@ -32,7 +32,7 @@ fn mesh_with(rules: Vec<PatchRule>) -> (SurfaceMesh, pipeline::MeshOutput) {
 }
 
 fn rule(pattern: &str, layers: Option<u32>, first_height: Option<f64>) -> PatchRule {
-    PatchRule { pattern: pattern.into(), stack: PatchStack { layers, first_height } }
+    PatchRule { pattern: pattern.into(), stack: PatchStack { layers, first_height, growth: None } }
 }
 
 /// Layers per surface vertex, and the patches around each vertex.
@@ -104,4 +104,71 @@ fn a_pattern_matching_no_patch_is_refused() {
     let params = MeshParams { patch_rules: vec![rule("nacelle*", Some(5), None)], ..Default::default() };
     let e = pipeline::mesh(&prepared, &params).unwrap_err().to_string();
     assert!(e.contains("nacelle*") && e.contains("fuselage, wing"), "{e}");
+}
+
+/// The stack height of each wall node's column (sum of its segment lengths), per vertex.
+fn stack_heights(s: &SurfaceMesh, out: &pipeline::MeshOutput) -> Vec<f64> {
+    let l = &out.layers;
+    let mut h = vec![0.0; s.points.len()];
+    for (n, v) in l.node_vertex.iter().enumerate() {
+        let col = l.columns.row(n);
+        let p = |k: usize| out.mesh.points[col[k].idx()];
+        let len = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
+        h[v.idx()] = (1..col.len()).map(|k| len(p(k - 1), p(k))).sum();
+    }
+    h
+}
+
+/// Growth 1.3 on the wing against the global 1.1 on the fuselage, 10 layers of h0 2e-3 on the
+/// unit sphere: the geometric stacks are 2e-3 (1.3^10 − 1)/0.3 = 0.0852 and
+/// 2e-3 (1.1^10 − 1)/0.1 = 0.0319. Away from the border each patch's median stack is its own
+/// (the convex sphere lengthens nothing: α = 1); across the border the stacks ramp without a
+/// jump: along every wall edge the top-layer heights differ by at most the grade allowed to
+/// the growth and the first height together (1.2² with some room for the smoothing).
+#[test]
+fn growth_per_patch_is_used_and_graded_across_the_border() {
+    let mut params = MeshParams {
+        patch_rules: vec![PatchRule {
+            pattern: "wing".into(),
+            stack: PatchStack { growth: Some(1.3), ..Default::default() },
+        }],
+        ..Default::default()
+    };
+    let s = two_patch_sphere();
+    let prepared = pipeline::prepare_surface("sphere", s, &PatchRoles::default(), OpenDomain::Farfield).unwrap();
+    params.layers.first_height = Some(2e-3);
+    params.layers.num_layers = 10;
+    params.layers.growth = 1.1;
+    let out = pipeline::mesh(&prepared, &params).unwrap();
+    let s = prepared.surface;
+    assert!(out.check.is_valid(), "{}", out.check.report);
+    assert_eq!(out.layers.stats.full_layer_fraction, 1.0);
+    let (_, on) = per_vertex(&s, &out);
+    let h = stack_heights(&s, &out);
+    let median = |want: [bool; 2], lo: f64, hi: f64| {
+        // vertices of one patch, well away from the border (|z| > 0.5 on the unit sphere)
+        let mut v: Vec<f64> = (0..s.points.len())
+            .filter(|&v| on[v] == want && s.points[v][2].abs() > 0.5)
+            .map(|v| h[v])
+            .collect();
+        v.sort_by(f64::total_cmp);
+        let m = v[v.len() / 2];
+        assert!(m > lo && m < hi, "{want:?}: median stack {m}");
+    };
+    median([false, true], 0.080, 0.090);
+    median([true, false], 0.030, 0.034);
+    let top = |v: usize| {
+        let col = out.layers.columns.row(out.layers.node_vertex.iter().position(|x| x.idx() == v).unwrap());
+        let (a, b) = (out.mesh.points[col[col.len() - 2].idx()], out.mesh.points[col[col.len() - 1].idx()]);
+        (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
+    };
+    let mut worst: f64 = 1.0;
+    for t in &s.tris {
+        for k in 0..3 {
+            let (a, b) = (t[k].idx(), t[(k + 1) % 3].idx());
+            let (ta, tb) = (top(a), top(b));
+            worst = worst.max(ta.max(tb) / ta.min(tb));
+        }
+    }
+    assert!(worst < 1.2 * 1.2 * 1.1, "top layers of neighbours differ by {worst}");
 }

@@ -14,6 +14,9 @@ pub(super) fn append_node_like(front: &mut Front, i: usize) -> u32 {
     front.node_dir.push(front.node_dir[i]);
     front.node_step.push(front.node_step[i]);
     front.node_h0.push(front.node_h0[i]);
+    if !front.node_growth.is_empty() {
+        front.node_growth.push(front.node_growth[i]);
+    }
     front.node_layer.push(front.node_layer[i]);
     front.node_state.push(front.node_state[i]);
     front.node_class.push(front.node_class[i]);
@@ -36,6 +39,7 @@ pub(super) fn retain_nodes(front: &mut Front, keep: &[bool]) {
     r(&mut front.node_dir, keep);
     r(&mut front.node_step, keep);
     r(&mut front.node_h0, keep);
+    r(&mut front.node_growth, keep);
     r(&mut front.node_layer, keep);
     r(&mut front.node_state, keep);
     r(&mut front.node_class, keep);
