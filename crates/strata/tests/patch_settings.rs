@@ -1,6 +1,7 @@
-//! Per-patch layer settings through `strata::pipeline::mesh`: a two-patch body where one
-//! patch takes 10 layers and the other 20 meshes validly, with criterion 4 across their
-//! border; `layers = 0` leaves a patch without cells; per-patch first heights are used there.
+//! Per-patch layer settings through `strata::pipeline::mesh`: a two-patch body and the A319
+//! wing-body where one part takes 10 layers and the other 20 mesh validly, with criterion 4
+//! across their border; `layers = 0` leaves a patch without cells; per-patch first heights and
+//! growth ratios are used there, and graded across the border.
 
 use strata::domain::OpenDomain;
 use strata::mesh::shapes::icosphere;
@@ -171,4 +172,83 @@ fn growth_per_patch_is_used_and_graded_across_the_border() {
         }
     }
     assert!(worst < 1.2 * 1.2 * 1.1, "top layers of neighbours differ by {worst}");
+}
+
+/// The A319 wing-body-tail (../shared/geometry, patches `fuselage_faceN`, `wing_faceN`,
+/// `htail_faceN`, `vtail_faceN`) with 10 layers on the fuselage and 20 elsewhere, h0 0.004 mm
+/// (its README's RANS first height): a valid hybrid mesh; no fuselage vertex above 10 layers;
+/// criterion 4 on every wall edge, the wing–body junction included; and at least 99 % of the
+/// other vertices that criterion 4 lets reach 20 (10 or more edges from the fuselage) at 20.
+/// Runs with `STRATA_LONG_TESTS=1` (about 25 s in release).
+#[test]
+fn wing_body_with_ten_layers_on_the_fuselage_and_twenty_on_the_wing() {
+    if std::env::var("STRATA_LONG_TESTS").map_or(true, |v| v != "1") {
+        eprintln!("SKIPPED: set STRATA_LONG_TESTS=1 for the A319 wing-body case");
+        return;
+    }
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/geometry/a319_wing_body_tail/a319_coarse.msh");
+    if !path.exists() {
+        eprintln!("SKIPPED: {} not found", path.display());
+        return;
+    }
+    let s = strata::io::read_surface(&path).unwrap();
+    let prepared = pipeline::prepare_surface("a319_coarse", s, &PatchRoles::default(), OpenDomain::Farfield).unwrap();
+    let mut params = MeshParams { patch_rules: vec![rule("fuselage_*", Some(10), None)], ..Default::default() };
+    params.layers.first_height = Some(0.004);
+    params.layers.num_layers = 20;
+    let out = pipeline::mesh(&prepared, &params).unwrap();
+    let s = &prepared.surface;
+    assert!(out.check.is_valid(), "{}", out.check.report);
+    let l = &out.layers;
+    let mut layers = vec![u32::MAX; s.points.len()];
+    for (n, v) in l.node_vertex.iter().enumerate() {
+        layers[v.idx()] = l.node_layers[n];
+    }
+    // per vertex: on a fuselage patch, on another patch
+    let mut on = vec![[false; 2]; s.points.len()];
+    for (t, p) in s.tris.iter().zip(&s.tri_patch) {
+        let k = usize::from(!s.patches[p.idx()].name.starts_with("fuselage_"));
+        for v in t {
+            on[v.idx()][k] = true;
+        }
+    }
+    // edges from the nearest fuselage vertex (breadth-first over the wall edges)
+    let mut nbrs = vec![Vec::new(); s.points.len()];
+    for t in &s.tris {
+        for k in 0..3 {
+            nbrs[t[k].idx()].push(t[(k + 1) % 3].idx());
+            nbrs[t[(k + 1) % 3].idx()].push(t[k].idx());
+        }
+    }
+    let mut ring = vec![u32::MAX; s.points.len()];
+    let mut queue: std::collections::VecDeque<usize> = (0..s.points.len()).filter(|&v| on[v][0]).collect();
+    for &v in &queue {
+        ring[v] = 0;
+    }
+    while let Some(v) = queue.pop_front() {
+        for &w in &nbrs[v] {
+            if ring[w] == u32::MAX {
+                ring[w] = ring[v] + 1;
+                queue.push_back(w);
+            }
+        }
+    }
+    let (mut wing, mut wing_full) = (0, 0);
+    for v in 0..s.points.len() {
+        if on[v][0] {
+            assert!(layers[v] <= 10, "fuselage vertex {v} {:?}: {} layers", s.points[v], layers[v]);
+        } else if on[v][1] && ring[v] >= 10 {
+            wing += 1;
+            wing_full += usize::from(layers[v] == 20);
+        }
+    }
+    assert!(wing_full as f64 >= 0.99 * wing as f64, "{wing_full} of {wing} wing and tail vertices at 20");
+    for t in &s.tris {
+        for k in 0..3 {
+            let (a, b) = (t[k].idx(), t[(k + 1) % 3].idx());
+            assert!(layers[a].abs_diff(layers[b]) <= 1, "edge {a}-{b}: {} vs {}", layers[a], layers[b]);
+        }
+    }
+    eprintln!("wing and tail vertices at 20: {wing_full} of {wing}; cells {:?}", out.mesh.num_cells());
 }
