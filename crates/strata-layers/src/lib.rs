@@ -132,6 +132,7 @@ mod march;
 pub mod params;
 pub mod planes;
 pub mod quality;
+mod repair;
 pub mod smooth;
 pub mod transition;
 

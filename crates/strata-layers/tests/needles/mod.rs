@@ -91,7 +91,8 @@ fn width(s: &SurfaceMesh, t: usize) -> f64 {
 /// that share no corner with it, but they move with it and are no approaching front.
 ///
 /// The nodes that stop on their own (neither criterion 4 nor the tower repair) are all corners
-/// of a fan sliver narrower than their first step (at most `0.3 h0` at the wing's convex 90°
+/// of a fan sliver narrower than their first step, or a neighbour of one (the direction repair
+/// of a sliver corner turns a neighbour towards it, which may then stop in its place) (at most `0.3 h0` at the wing's convex 90°
 /// edges; the narrowest face at a seed measured 1.5e-7 to 1.3e-4 chord, and about half the
 /// nodes have no face that narrow): the prism on a face of width `w`
 /// whose corners' lateral edges differ across it by more than `w` has a negative
@@ -114,15 +115,22 @@ fn strip_wings_stop_only_at_fan_slivers() {
                     }
                 }
             }
+            // the corners of the slivers and their 1-ring: a sliver corner's direction repair
+            // turns a neighbour towards it, which may then stop in its place
+            let mut near_narrow = narrow_corner.clone();
+            for t in &s.tris {
+                if t.iter().any(|v| narrow_corner[v.idx()]) {
+                    for v in t {
+                        near_narrow[v.idx()] = true;
+                    }
+                }
+            }
             let narrow = out.node_vertex.iter().filter(|v| narrow_corner[v.idx()]).count();
             assert!(4 * narrow < 3 * out.node_vertex.len(), "{name}: {narrow} nodes at slivers");
             for (k, &r) in out.node_stop.iter().enumerate() {
                 assert_ne!(r, StopReason::Proximity, "{name}: node {k}");
                 if !matches!(r, StopReason::MaxLayers | StopReason::LayerJump | StopReason::NonManifold) {
-                    assert!(
-                        narrow_corner[out.node_vertex[k].idx()],
-                        "{name}: node {k} stopped ({r:?}) off the slivers"
-                    );
+                    assert!(near_narrow[out.node_vertex[k].idx()], "{name}: node {k} stopped ({r:?}) off the slivers");
                 }
             }
         }
