@@ -27,6 +27,28 @@ fn cell(v: &Value) -> String {
     }
 }
 
+/// Nested objects with more members than this (a CAD export's hundred patches) take one row.
+const MAX_NESTED_ROWS: usize = 12;
+
+/// One row for a long object of objects: its size, and for members with a `kind` (the
+/// report's patches) the members and the sum of their `triangles` per kind.
+fn summary(inner: &serde_json::Map<String, Value>) -> String {
+    let mut kinds: std::collections::BTreeMap<&str, (usize, u64)> = Default::default();
+    for y in inner.values() {
+        if let Some(kind) = y["kind"].as_str() {
+            let e = kinds.entry(kind).or_default();
+            e.0 += 1;
+            e.1 += y["triangles"].as_u64().unwrap_or(0);
+        }
+    }
+    let by_kind: Vec<String> = kinds.iter().map(|(k, (n, t))| format!("{k}: {n} with {t} triangles")).collect();
+    if by_kind.is_empty() {
+        format!("{} entries", inner.len())
+    } else {
+        format!("{} ({})", inner.len(), by_kind.join("; "))
+    }
+}
+
 /// A two-column table of an object's scalar members, nested objects flattened one level
 /// (`a.b`), arrays of scalars joined; longer arrays and deeper objects are summarised.
 fn object_table(title: &str, v: &Value) -> String {
@@ -37,6 +59,9 @@ fn object_table(title: &str, v: &Value) -> String {
     };
     for (k, x) in map {
         match x {
+            Value::Object(inner) if inner.len() > MAX_NESTED_ROWS && inner.values().all(Value::is_object) => {
+                row(k, summary(inner))
+            }
             Value::Object(inner) => {
                 for (k2, y) in inner {
                     match y {
@@ -156,5 +181,18 @@ mod tests {
         assert!(page.contains("<th>first_height</th><td>1.0000e-5</td>"), "{page}");
         assert!(page.contains("<th>ridge</th><td>4</td><td>100.00 %</td>"));
         assert!(!page.contains("http://") || page.matches("http://").count() == page.matches("xmlns").count());
+    }
+
+    #[test]
+    fn many_patches_take_one_row_counted_by_kind() {
+        let mut patches = serde_json::Map::new();
+        for k in 0..20 {
+            let kind = if k < 15 { "wall" } else { "farfield" };
+            patches.insert(format!("face{k}"), json!({"kind": kind, "triangles": 10}));
+        }
+        let r = json!({"status": "ok", "input": {"patches": patches, "triangles": 200}});
+        let page = report_page("in.msh", &r, &[]);
+        assert!(page.contains("<th>patches</th><td>20 (farfield: 5 with 50 triangles; wall: 15 with 150 triangles)</td>"), "{page}");
+        assert!(!page.contains("face3"));
     }
 }
