@@ -151,7 +151,8 @@ pub use planes::{Plane, PlaneBand};
 pub struct LayerStats {
     /// Number of wall nodes (columns).
     pub wall_nodes: usize,
-    /// Share of nodes that reached `num_layers`.
+    /// Share of nodes that reached their layer target: `num_layers`, or the smaller limit
+    /// imposed on their vertex (they stop with [`StopReason::Limited`] on reaching it).
     pub full_layer_fraction: f64,
     /// Mean layer count.
     pub mean_layers: f64,
@@ -327,7 +328,10 @@ pub fn generate_layers_with_limits(
     timings.total = start.elapsed().as_secs_f64();
     let stats = LayerStats {
         wall_nodes: nn,
-        full_layer_fraction: front.node_layer.iter().filter(|&&l| l == rp.num_layers).count() as f64 / nn.max(1) as f64,
+        full_layer_fraction: (0..nn)
+            .filter(|&i| front.node_layer[i] == rp.num_layers || node_stop[i] == StopReason::Limited)
+            .count() as f64
+            / nn.max(1) as f64,
         mean_layers: front.node_layer.iter().map(|&l| l as f64).sum::<f64>() / nn.max(1) as f64,
         min_layers: front.node_layer.iter().copied().min().unwrap_or(0),
         max_layers: front.node_layer.iter().copied().max().unwrap_or(0),

@@ -18,7 +18,7 @@
 //! Edges between a wall and a non-wall patch are not counted: the class describes the wall.
 
 use serde::Serialize;
-use strata_layers::LayerOutput;
+use strata_layers::{LayerOutput, StopReason};
 use strata_mesh::{FaceSide, SurfaceMesh, SurfaceTopology, VertexId};
 
 /// An edge is sharp when its fluid angle differs from 180° by at least this (degrees).
@@ -131,7 +131,7 @@ pub fn feature_classes(s: &SurfaceMesh, walls: &[bool]) -> Option<Vec<FeatureCla
 pub struct ClassLayers {
     /// Nodes of the class.
     pub nodes: usize,
-    /// Share of them at the full layer count.
+    /// Share of them at their layer target (the full count, or their patch's smaller limit).
     pub full_layer_fraction: f64,
     /// Smallest layer count.
     pub min_layers: u32,
@@ -148,13 +148,16 @@ pub fn layers_by_feature(s: &SurfaceMesh, walls: &[bool], lay: &LayerOutput) -> 
     FeatureClass::ALL
         .iter()
         .filter_map(|&c| {
-            let layers: Vec<u32> = (0..lay.node_vertex.len())
-                .filter(|&n| class.get(lay.node_vertex[n].idx()) == Some(&c))
-                .map(|n| lay.node_layers[n])
-                .collect();
+            let nodes: Vec<usize> =
+                (0..lay.node_vertex.len()).filter(|&n| class.get(lay.node_vertex[n].idx()) == Some(&c)).collect();
+            let layers: Vec<u32> = nodes.iter().map(|&n| lay.node_layers[n]).collect();
             let n = layers.len();
             (n > 0).then(|| {
-                let at_full = layers.iter().filter(|&&l| l >= full).count();
+                // at its target: the full count, or the limit its patch imposes
+                let at_full = nodes
+                    .iter()
+                    .filter(|&&k| lay.node_layers[k] >= full || lay.node_stop[k] == StopReason::Limited)
+                    .count();
                 let sum: u64 = layers.iter().map(|&l| u64::from(l)).sum();
                 let stats = ClassLayers {
                     nodes: n,
