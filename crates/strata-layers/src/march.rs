@@ -29,7 +29,7 @@ use crate::gaps::apply_gap_rule;
 use crate::intersect::IntersectionChecker;
 use crate::params::ResolvedParams;
 use crate::planes::SlipPlanes;
-use crate::repair::repair_node;
+use crate::repair::RepairMarks;
 use crate::smooth::{reuse_smoothing, smooth_directions_prepared, SmoothScratch};
 use crate::transition::{
     check_face_for_stop, corner_relative_rhos, element, element_kind, lateral, prism_certified_from_laterals, Element,
@@ -131,9 +131,7 @@ pub(crate) fn march(
     let mut new_top: Vec<VertexId> = Vec::with_capacity(nn);
     let mut stops: Vec<(usize, StopReason)> = Vec::new();
     // per node: whether its direction repair was tried in this layer (crate::repair)
-    let mut repaired = vec![false; nn];
-    let mut repaired_list: Vec<u32> = Vec::new();
-    let mut changed: Vec<(usize, [f64; 3])> = Vec::new();
+    let mut repairs = RepairMarks::new(nn);
     // nodes on slip planes march in them (planes): their directions are not repaired
     let mut in_plane = vec![false; nn];
     for n in planes.nodes() {
@@ -155,7 +153,7 @@ pub(crate) fn march(
             lat.resize(nn, NOT_MOVING);
             dir_min_dot.resize(nn, 0.0);
             dirty_face.resize(nf, false);
-            repaired.resize(nn, false);
+            repairs.resize(nn);
             in_plane.resize(nn, false);
         }
         // first layer: the fans' interior columns are placed, not directed (crate::fans)
@@ -318,10 +316,7 @@ pub(crate) fn march(
         for f in 0..nf {
             dirty_face[f] = front.faces[f].iter().any(|n| moving[n.idx()]);
         }
-        for &i in &repaired_list {
-            repaired[i as usize] = false;
-        }
-        repaired_list.clear();
+        repairs.new_layer();
         let mut passes = 0;
         checker.set_layers_left(p.num_layers - m, max_growth);
         loop {
@@ -371,52 +366,21 @@ pub(crate) fn march(
             }
             stops.sort_unstable();
             // Before an element stop, the node looks for a direction whose cells all pass
-            // (crate::repair); once per node and layer, so the passes still end. The stops
-            // are sorted by node: the later entries of a repaired node judged its old image.
+            // (crate::repair).
             if fan1.is_none() {
-                let mut kept = 0;
-                let mut fixed: Option<usize> = None;
-                for k in 0..stops.len() {
-                    let (i, r) = stops[k];
-                    if fixed == Some(i) {
-                        continue;
-                    }
-                    if matches!(r, StopReason::Inverted | StopReason::Quality)
-                        && moving[i]
-                        && !repaired[i]
-                        && !in_plane[i]
-                    {
-                        repaired[i] = true;
-                        repaired_list.push(i as u32);
-                        changed.clear();
-                        let ok = repair_node(
-                            front,
-                            &geo,
-                            &mut img,
-                            &moving,
-                            i,
-                            t.quality_stop,
-                            &dir_min_dot,
-                            sin_margin,
-                            &in_plane,
-                            &mut changed,
-                        );
-                        for &(j, d) in &changed {
-                            front.node_dir[j] = d;
-                            lat[j] = lateral(front.node_pos[j], img[j]);
-                            for &f in front.node_faces.row(j) {
-                                dirty_face[f as usize] = true;
-                            }
-                        }
-                        if ok {
-                            fixed = Some(i);
-                            continue;
-                        }
-                    }
-                    stops[kept] = stops[k];
-                    kept += 1;
-                }
-                stops.truncate(kept);
+                repairs.repair_before_stops(
+                    front,
+                    &geo,
+                    &mut img,
+                    &mut lat,
+                    &moving,
+                    &mut dirty_face,
+                    &mut stops,
+                    t.quality_stop,
+                    &dir_min_dot,
+                    sin_margin,
+                    &in_plane,
+                );
             }
             for &(i, r) in &stops {
                 if moving[i] {

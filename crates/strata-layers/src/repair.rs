@@ -27,8 +27,102 @@
 use strata_mesh::geom::{add, cross, dot, normalize, scale};
 
 use crate::classify::FrontGeometry;
-use crate::front::Front;
-use crate::transition::{check_face_with_bottom, corner_relative_rhos};
+use crate::front::{Front, StopReason};
+use crate::transition::{check_face_with_bottom, corner_relative_rhos, lateral, Lateral};
+
+/// Per node, whether its repair was tried in the current layer, and the work list of
+/// [`RepairMarks::repair_before_stops`]: each node is repaired at most once per layer, so the
+/// rebuild passes of the layer loop still end.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct RepairMarks {
+    tried: Vec<bool>,
+    tried_list: Vec<u32>,
+    changed: Vec<(usize, [f64; 3])>,
+}
+
+impl RepairMarks {
+    /// Marks for `nn` nodes, none tried.
+    pub(crate) fn new(nn: usize) -> Self {
+        Self { tried: vec![false; nn], ..Default::default() }
+    }
+
+    /// Follows a front grown to `nn` nodes (the new nodes not tried).
+    pub(crate) fn resize(&mut self, nn: usize) {
+        self.tried.resize(nn, false);
+    }
+
+    /// Clears the marks at the start of a layer.
+    pub(crate) fn new_layer(&mut self) {
+        for &i in &self.tried_list {
+            self.tried[i as usize] = false;
+        }
+        self.tried_list.clear();
+    }
+
+    /// The repairs of one rebuild pass: every element stop (`Inverted`, `Quality`) in `stops`
+    /// of a moving node not yet tried in this layer and not `fixed` (slip plane nodes) first
+    /// runs [`repair_node`]; the directions it changes are written to `front.node_dir`,
+    /// their lateral edges to `lat` and their faces marked dirty, whether it succeeds or not
+    /// (it changes nothing when it fails). A repaired node's stops are removed from `stops`;
+    /// the rest are kept, in order. `stops` must be sorted (by node first), so that the later
+    /// entries of a repaired node, which judged its old image, go with it.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn repair_before_stops(
+        &mut self,
+        front: &mut Front,
+        geo: &FrontGeometry,
+        img: &mut [[f64; 3]],
+        lat: &mut [Lateral],
+        moving: &[bool],
+        dirty_face: &mut [bool],
+        stops: &mut Vec<(usize, StopReason)>,
+        quality_stop: f64,
+        visibility: &[f64],
+        sin_margin: f64,
+        fixed: &[bool],
+    ) {
+        debug_assert!(stops.windows(2).all(|w| w[0] <= w[1]));
+        let mut kept = 0;
+        let mut repaired: Option<usize> = None;
+        for k in 0..stops.len() {
+            let (i, r) = stops[k];
+            if repaired == Some(i) {
+                continue;
+            }
+            if matches!(r, StopReason::Inverted | StopReason::Quality) && moving[i] && !self.tried[i] && !fixed[i] {
+                self.tried[i] = true;
+                self.tried_list.push(i as u32);
+                self.changed.clear();
+                let ok = repair_node(
+                    front,
+                    geo,
+                    img,
+                    moving,
+                    i,
+                    quality_stop,
+                    visibility,
+                    sin_margin,
+                    fixed,
+                    &mut self.changed,
+                );
+                for &(j, d) in &self.changed {
+                    front.node_dir[j] = d;
+                    lat[j] = lateral(front.node_pos[j], img[j]);
+                    for &f in front.node_faces.row(j) {
+                        dirty_face[f as usize] = true;
+                    }
+                }
+                if ok {
+                    repaired = Some(i);
+                    continue;
+                }
+            }
+            stops[kept] = stops[k];
+            kept += 1;
+        }
+        stops.truncate(kept);
+    }
+}
 
 /// Tilts (degrees) from the node's direction tried by [`repair_direction`], smallest first.
 pub const REPAIR_TILTS_DEG: [f64; 6] = [5.0, 10.0, 20.0, 30.0, 45.0, 60.0];
