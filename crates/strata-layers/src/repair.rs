@@ -15,6 +15,10 @@
 //! direction, and costs layers elsewhere; the repair moves only the node whose cells fail, and
 //! only when a direction that makes them all pass exists.
 //!
+//! Before the node turns, the other moving corners of its failing cells are turned (towards
+//! the node's direction first, then by the same search as below, on their own cells), since
+//! they usually see the fluid from a wider cone than the failing node ([`repair_node`]).
+//!
 //! The candidates are the node's direction turned by each of [`REPAIR_TILTS_DEG`] towards
 //! [`REPAIR_AZIMUTHS`] azimuths around it. A candidate is taken only when it is visible from
 //! every face of the node with the smoothing's margin and every cell of the node's faces,
@@ -225,8 +229,16 @@ pub const REPAIR_BLENDS: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
 /// each failing cell of `i`'s faces is mended by turning another moving corner `j` of it
 /// (in corner order) towards `i`'s direction, by the first of [`REPAIR_BLENDS`] for which
 /// every cell of `j`'s faces passes (what a larger tilt of the smoothing at `j` gives: the
-/// lateral edges of a needle's corners closer to parallel); if a cell is still failing, `i`'s
-/// own direction is turned ([`repair_direction`]). `img` is updated for every node whose
+/// lateral edges of a needle's corners closer to parallel); a cell still failing is then
+/// mended by the first other moving corner for which [`repair_direction`] finds a turn
+/// (any azimuth) under which every cell of that corner's faces passes; only if a cell is
+/// still failing is `i`'s own direction turned ([`repair_direction`]). The corners go first
+/// because the failing node is the one whose visible directions are the narrowest (the apex
+/// of a needle, a knife edge, a wing's tip trailing-edge corner): a turn there moves the
+/// column sideways within a thin wedge, and the next layer's fresh direction, computed from
+/// the front so bent, leans further (on ONERA M6 the tip trailing-edge nodes turned by 30°,
+/// 45° and 30° in three layers ended up marching along the edge); its corners usually see
+/// the fluid from a wider cone. `img` is updated for every node whose
 /// direction changes, and the new directions are pushed to `changed`. `true` when every cell
 /// of `i`'s faces passes at the end; `false` when no repair makes them all pass, and then
 /// nothing is changed (`img` as given, `changed` empty: `img[j]` of a moving node `j` is
@@ -268,6 +280,26 @@ pub(crate) fn repair_node(
                     changed.push((j, c));
                     break 'corners;
                 }
+            }
+        }
+    }
+    // Then each cell still failing is mended by a direction of another moving corner found
+    // by the search of `repair_direction` (any turn of that corner, not only towards `i`),
+    // before `i` itself turns.
+    for &f in front.node_faces.row(i) {
+        let f = f as usize;
+        if face_passes(front, geo, img, moving, f, quality_stop, visibility) {
+            continue;
+        }
+        for n in front.faces[f] {
+            let j = n.idx();
+            if j == i || !moving[j] || fixed[j] || changed.iter().any(|&(c, _)| c == j) {
+                continue;
+            }
+            if let Some(c) = repair_direction(front, geo, img, moving, j, quality_stop, visibility, sin_margin) {
+                img[j] = add(front.node_pos[j], scale(c, front.node_step[j]));
+                changed.push((j, c));
+                break;
             }
         }
     }
@@ -430,5 +462,61 @@ mod tests {
                 assert_eq!(img[n], before[n]);
             }
         }
+    }
+
+    /// A cell that no turn of its other corners towards the failing node mends: a unit right
+    /// triangle whose node `i` marches straight up while its corners `j` and `k` lean away from
+    /// each other (by 66° and 66°, one step nearly the size of the triangle), so that the top
+    /// triangle is sheared far past the removal threshold. Turning `j` or `k` towards `i`'s
+    /// direction leaves the other one leaning: every blend fails. Another turn of `j`, found
+    /// by the search of [`repair_direction`] on `j`'s cells, makes the cell pass, and the
+    /// repair takes it before turning `i`: `i`'s image is kept.
+    #[test]
+    fn a_corner_is_turned_anywhere_before_the_node_turns() {
+        let pts = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.3, -5.0]];
+        let mut s = from_indexed(pts, &[[0, 1, 2], [1, 0, 3], [2, 1, 3], [0, 2, 3]]);
+        s.patches.push(strata_mesh::Patch::new("body", strata_mesh::BoundaryKind::Farfield));
+        for t in 1..4 {
+            s.tri_patch[t] = strata_mesh::PatchId(1);
+        }
+        let mut front = Front::build(&s, &[true, false], 1e-3).unwrap();
+        let node = |v: usize| front.node_base.iter().position(|b| b.idx() == v).unwrap();
+        let (ni, nj, nk) = (node(0), node(1), node(2));
+        let dirs = [[-0.05, 0.005, 0.999], [-0.013, -0.916, 0.401], [0.639, 0.653, 0.407]];
+        for (k, n) in [ni, nj, nk].into_iter().enumerate() {
+            front.node_dir[n] = normalize(dirs[k]).unwrap();
+            front.node_step[n] = 0.947;
+        }
+        let mut geo = FrontGeometry::default();
+        FrontGeometry::compute_for_layer(&front, &mut geo, 20.0);
+        let (q, vis, margin) = (0.1, vec![1.0; 3], 0.0349);
+        let moving = vec![true; 3];
+        let mut img: Vec<[f64; 3]> =
+            (0..3).map(|n| add(front.node_pos[n], scale(front.node_dir[n], front.node_step[n]))).collect();
+        assert!(!face_passes(&front, &geo, &img, &moving, 0, q, &vis), "the cell fails as marched");
+        // no blend of another corner towards i's direction mends it
+        for j in [nj, nk] {
+            for t in REPAIR_BLENDS {
+                let c = slerp(front.node_dir[j], front.node_dir[ni], t).unwrap();
+                let img_j = add(front.node_pos[j], scale(c, front.node_step[j]));
+                assert!(cells_pass(&front, &geo, &img, &moving, j, img_j, q, &vis).is_none(), "blend {t} of {j}");
+            }
+        }
+        let before = img.clone();
+        let mut changed = Vec::new();
+        assert!(repair_node(&front, &geo, &mut img, &moving, ni, q, &vis, margin, &[false; 3], &mut changed));
+        assert!(face_passes(&front, &geo, &img, &moving, 0, q, &vis));
+        assert_eq!(changed.len(), 1, "{changed:?}");
+        let (j, d) = changed[0];
+        assert_ne!(j, ni);
+        assert_eq!(img[ni], before[ni], "the failing node keeps its direction");
+        assert!(dot(d, geo.face_normal[0]) >= margin);
+        let c = front.faces[0].map(|n| n.idx());
+        let mut prism = [[0.0; 3]; 6];
+        for k in 0..3 {
+            prism[k] = front.node_pos[c[k]];
+            prism[k + 3] = img[c[k]];
+        }
+        assert!(prism_valid(&prism));
     }
 }
