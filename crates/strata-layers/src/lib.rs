@@ -98,8 +98,8 @@
 //!
 //! # Not yet
 //!
-//! Fans at corners with three or more ridges (they keep one column, which closes their ridges'
-//! fans), the multi-normal triggers other than the geometric one, fans together with slip
+//! Fans on open ridge networks (a sharp edge that runs into a rounded one keeps one column
+//! along its whole network, [`fans`] *Open ends*), the multi-normal triggers other than the geometric one, fans together with slip
 //! planes (with a slip plane the fans are not built), sliding along curved non-wall patches
 //! (nodes on a wall edge shared with a non-planar non-wall patch stop with
 //! [`StopReason::Boundary`], and criterion 4 ramps the layers up from there), non-manifold
@@ -286,21 +286,43 @@ pub fn generate_layers_with_limits(
     // ridge, ridge-end and corner vertices, for the report (with or without fans)
     let vertex_class = fans::vertex_classes(&front, surface.points.len(), rp.tuning.fan_ridge_angle_deg);
     // fans renumber the front after the first layer, which the slip planes' per-node state
-    // does not follow: with a slip plane the fans are not built
-    let mut fan_run = if rp.tuning.fans && slip.is_empty() {
-        fans::FanRun::plan_and_split(surface, walls, &mut front, &rp.tuning)
-    } else {
-        None
-    };
+    // does not follow: with a slip plane the fans are not built. A run whose seeds touch
+    // fans marches again from the start without those fans (fans::FanRun::implicated), and
+    // after fans::MAX_FAN_RETRIES such runs without any fan.
+    let fans_on = rp.tuning.fans && slip.is_empty();
+    let mut excluded = vec![false; if fans_on { surface.points.len() } else { 0 }];
+    let initial = fans_on.then(|| (front.clone(), mesh.clone()));
+    let mut retries = 0;
     timings.setup = start.elapsed().as_secs_f64();
-    let gap_limited_nodes =
-        march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits, fan_run.as_mut(), &mut slip);
+    let (fan_run, gap_limited_nodes) = loop {
+        let mut fan_run = if fans_on && retries <= fans::MAX_FAN_RETRIES {
+            fans::FanRun::plan_and_split(surface, walls, &mut front, &rp.tuning, &mut excluded)
+        } else {
+            None
+        };
+        let gap_limited =
+            march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits, fan_run.as_mut(), &mut slip);
+        let implicated = fan_run.as_ref().map(|fr| fr.implicated(&front, rp.num_layers)).unwrap_or_default();
+        match &initial {
+            Some((front0, mesh0)) if !implicated.is_empty() => {
+                for v in implicated {
+                    excluded[v as usize] = true;
+                }
+                retries += 1;
+                front = front0.clone();
+                mesh = mesh0.clone();
+                checker = intersect::IntersectionChecker::new(surface, &skipped, &front, rp.tuning.proximity_factor);
+            }
+            _ => break (fan_run, gap_limited),
+        }
+    };
     let t_finish = Instant::now();
     let columns = columns_from_layers(&front.node_base, &front.node_layer, surface.points.len());
-    let fan_stats = match &fan_run {
+    let mut fan_stats = match &fan_run {
         Some(fr) => fr.stats(&front, &mesh.points, &columns),
         None => fans::class_layers(&front, &vertex_class),
     };
+    fan_stats.retries = retries;
     let cap = cap::build_cap(surface, &skipped, &front, &mesh.points);
     let num_fan_faces = front.face_src.iter().filter(|s| !s.is_some()).count();
     let planes = slip.bands(&front);

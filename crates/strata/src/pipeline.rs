@@ -752,6 +752,7 @@ fn fans_json(f: &strata_layers::fans::FanStats) -> Value {
         "ridge": layers(f.ridge_layers),
         "ridge_end": layers(f.ridge_end_layers),
         "corner": layers(f.corner_layers),
+        "retries": f.retries,
     })
 }
 

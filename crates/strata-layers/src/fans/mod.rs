@@ -16,8 +16,8 @@
 //! meets a flat tip) whose faces, split at them into runs, each admit a visible direction,
 //! with neighbouring runs less than [`MAX_FAN_ANGLE_DEG`] apart and a star-shaped polygon of
 //! directions (see *Corners*), is a fanned *corner*. Nodes with one ridge edge (a ridge that
-//! ends on a smooth part of the wall) and nodes that could not be fanned keep one column;
-//! they close the fans of their fanned neighbours (see *Ridge ends*).
+//! ends on a smooth part of the wall) and nodes that could not be fanned keep one column, and
+//! so does every node of a ridge network that reaches one of them (see *Open ends*).
 //!
 //! # Normals (§3.2–§3.3)
 //!
@@ -82,14 +82,46 @@
 //!
 //! # Ridge ends
 //!
-//! A ridge edge with one fanned end `w` and one single-column end `s` (a ridge end, or a node
-//! that could not be fanned) is the same strip with all of `s`'s fan points equal to its one
-//! column `s'`: the strip's low end is `s`, the end prisms collapse to the pyramids `(s, w,
-//! w_0', s'; w_1')` and `(…, w_K'; w_{K−1}')`, the interior ones to the tets `(s, w, w_t',
-//! w_{t+1}')` and `(s, s', w_{t+1}', w_t')`, and the front gets the triangles `(s', w_{t+1}',
-//! w_t')`: a closed half-fan around the end node. When `s` does not move the pyramids become
-//! tets and the strip is `K` tets `(s, w, w_t', w_{t+1}')`. From layer 2 on `s` is an ordinary
-//! node whose manifold holds these fan faces.
+//! A ridge edge with one fanned end `w` and one single-column end `s` would be the same strip
+//! with all of `s`'s fan points equal to its one column `s'`: the end prisms collapse to the
+//! pyramids `(s, w, w_0', s'; w_1')` and `(…, w_K'; w_{K−1}')`, the interior ones to the
+//! tets `(s, w, w_t', w_{t+1}')` and `(s, s', w_{t+1}', w_t')`, and the front gets the
+//! triangles `(s', w_{t+1}', w_t')`: a closed half-fan around the end node, valid in the first
+//! layer. It cannot grow a second layer: the prism on the half-fan face `(s', w_{t+1}', w_t')`
+//! has the lateral quad `(s', w_t', w_t'', s'')`, and with `e` along the ridge, `ε` the face's
+//! width at `w` (`h_1 Δθ`), `h` the second step of `w_t` and `φ` the angle about `e` between
+//! `s`'s direction and `d_t`, its sub-tetrahedron `(s', s'', w_t', w_{t+1}'')` has the sign of
+//! `ε cos φ − h sin φ`: positive only for `tan φ < ε / h ≈ Δθ / μ`, while `φ` sweeps the whole
+//! fan (`±` half its angle) as `t` goes from `0` to `K`, for any `K ≥ 2` and any fan angle.
+//! Measured: every such end stopped in layer 2 (ONERA M6's trailing edge on its rounded tip,
+//! the A319's tail trailing edges, the HyTRV's edges once a fan was taken out), and criterion 4
+//! ramped the ridge down from there.
+//!
+//! # Open ends
+//!
+//! So the plan fans only *closed ridge networks*: the ridge edges joined at their fanned ends
+//! (ridge nodes and corners); a network with a ridge edge that has one fanned and one single
+//! end keeps one column at every node. A closed ridge (a knife edge around a lens), ridges
+//! between fanned corners (a box, a sharp or blunt trailing edge meeting a flat tip) are
+//! fanned; a sharp trailing edge that runs into a rounded tip, or a ridge with a node that
+//! could not be fanned, is not. The strip code still handles single ends (the first layer
+//! after a fan's planned cells fail at run time).
+//!
+//! # Fallback
+//!
+//! A fan is built only where it does not cost layers:
+//!
+//! * at planning time every node of the split front gets its planned direction (the
+//!   most-normal normal of its faces, visible with the margin; the placed columns from their
+//!   fan's group columns) and its first height, and the strip cells, the corner tets and the
+//!   wall cells at fan columns are checked at those images by exact `orient3d`
+//!   ([`validate`]); a fanned vertex whose cells fail keeps one column (which opens its
+//!   network), and the plan is made again until it is valid;
+//! * after the march, a node that stopped for a reason of its own on a fanned vertex, or next
+//!   to one ([`FanRun::implicated`]), names those vertices; the layer loop then runs again
+//!   from the start without them ([`crate::generate_layers`]), at most [`MAX_FAN_RETRIES`]
+//!   times, and once more without any fan after that. Without seeds at fans a run is kept as
+//!   it is.
 //!
 //! # Transition
 //!
@@ -103,21 +135,25 @@
 //! # Default: off
 //!
 //! `LayerTuning::fans` stays off by default. Measured with `scripts/feature_layers_matrix.sh`
-//! (RANS and quick settings of each geometry's README), fans on reach the full count on the
-//! sharp cube, the generated sharp NACA 0012 wing and the blunt-tip NACA wing (corners
-//! included), but not on aircraft:
+//! (RANS and quick settings of each geometry's README), fans on now give the full-layer share
+//! of fans off on every case, with no inverted cell, but they only stay where ridges are
+//! closed, and their prisms are thin by construction:
 //!
-//! * a ridge that ends on a rounded tip (ONERA M6's trailing edge at the tip: *ridge ends*,
-//!   one ridge edge) keeps one column with a half-fan, which inverts in the second layer
-//!   once its manifold holds the fan faces; criterion 4 then ramps the whole trailing edge
-//!   down (ONERA M6 coarse RANS 98.5 % → 66 %, min layers 30 → 1);
-//! * on A319 fan strips are invalid already in the first layer at the tail's trailing edges
-//!   (ridges whose two group directions are far apart on badly shaped triangles), and the
-//!   fanned vertices stop at layer 0 (A319 coarse RANS 96.7 % → 0 %);
+//! * ONERA M6 (both meshes): the trailing edge runs into the rounded tip, so it is an open
+//!   network (*Open ends*) and no fan is planned; A319 (both meshes): the closed networks
+//!   planned are taken out by the fallback (seeds at fan columns in the first layers), and the tail
+//!   trailing edges are open; the HyTRV at its RANS setting: the fans of one closed network
+//!   invert in layer 28 and are taken out. These runs equal fans off, at the price of one
+//!   more march;
+//! * the sharp cube, both NACA 0012 wings and the HyTRV at its quick setting keep their fans
+//!   and the full count, and checkMesh's max skewness on the blunt NACA wing drops from 18 to
+//!   1.1 (no failed check besides aspect ratio), but the fan tets are slivers (min dihedral
+//!   0.03°, from strips as flat as the prisms beside them);
 //! * the prisms grown on fan faces have a low ρ and a high equiangle skewness by their
 //!   shape: a fan face is as wide as the fan's angular step times the stack height and as
 //!   long as a wall edge, so the shares of prisms with ρ < 0.2 and skewness > 0.9 rise on
-//!   every fanned case (sharp NACA quick 6.7 % → 13.4 % and 3.0 % → 10.9 %).
+//!   every fanned case (cube RANS 0 % → 14 % and 0 % → 14 %, sharp NACA quick 6.7 % → 13.4 %
+//!   and 3.0 % → 10.9 %, HyTRV quick 0 % → 1.3 %).
 //!
 //! # Intersections in the first layer
 //!
@@ -131,6 +167,7 @@ mod plan;
 #[cfg(test)]
 mod tests;
 mod topology;
+mod validate;
 
 use strata_mesh::geom::{normalize, sub};
 use strata_mesh::{Csr, FaceId, NodeId, PatchId, SurfaceMesh, VertexId, VolumeMesh};
@@ -151,6 +188,10 @@ use topology::retain_nodes;
 /// Group directions further apart than this (deg) are not fanned: the slerp between nearly
 /// opposite directions is ill-conditioned (a zero-thickness knife edge).
 pub const MAX_FAN_ANGLE_DEG: f64 = 175.0;
+
+/// Runs of the layer loop with fans made again without the fans their seeds touch
+/// ([`FanRun::implicated`]) before the last run, without any fan (*Fallback*).
+pub const MAX_FAN_RETRIES: u32 = 3;
 
 /// Class of a wall vertex by its ridge edges (for the report).
 #[derive(Copy, Clone, PartialEq, Eq, Debug)]
@@ -198,6 +239,9 @@ pub struct FanStats {
     pub ridge_end_layers: (usize, u32, f64),
     /// The same for corners (three or more ridge edges).
     pub corner_layers: (usize, u32, f64),
+    /// Runs of the layer loop made again without the fans their seeds touched (*Fallback*);
+    /// above [`MAX_FAN_RETRIES`] the last run had no fan.
+    pub retries: u32,
 }
 
 /// The fans of a run: the plan made on the unsplit front, then the state of the first layer.
@@ -254,17 +298,70 @@ fn mean_direction(d: &[[f64; 3]]) -> Option<[f64; 3]> {
     normalize(s)
 }
 
+/// The group columns of fanned vertex `fv`: `d_0` and `d_K` of a ridge fan, the run columns
+/// of a corner (their directions are the layer loop's; the other columns are placed).
+fn group_columns(fan_nodes: &Csr<u32>, corner_of: &[u32], corners: &[CornerFan], fv: usize) -> Vec<u32> {
+    let row = fan_nodes.row(fv);
+    match corner_of[fv] {
+        u32::MAX => vec![row[0], row[row.len() - 1]],
+        c => corners[c as usize].groups.clone(),
+    }
+}
+
+/// The placed columns of fanned vertex `fv` with their directions, from the directions `dir`
+/// of its group columns: a ridge fan's interior columns along `slerp(d_0, d_K, t / K)`, a
+/// corner's arc columns along the slerps of its arcs and its centre along the normalised mean
+/// of its polygon (appended to `out`).
+fn placed_dirs(
+    fan_nodes: &Csr<u32>,
+    corner_of: &[u32],
+    corners: &[CornerFan],
+    fv: usize,
+    dir: &impl Fn(u32) -> [f64; 3],
+    out: &mut Vec<(u32, [f64; 3])>,
+) {
+    let row = fan_nodes.row(fv);
+    match corner_of[fv] {
+        u32::MAX => {
+            let k = row.len() - 1;
+            let (d0, d1) = (dir(row[0]), dir(row[k]));
+            for (t, &n) in row.iter().enumerate().take(k).skip(1) {
+                out.push((n, slerp(d0, d1, t as f64 / k as f64)));
+            }
+        }
+        c => {
+            let c = &corners[c as usize];
+            let r = c.groups.len();
+            let first = out.len();
+            for (j, arc) in c.arcs.iter().enumerate() {
+                let d0 = dir(c.groups[j]);
+                let d1 = dir(c.groups[(j + 1) % r]);
+                let k = arc.len() + 1;
+                for (t, &n) in arc.iter().enumerate() {
+                    out.push((n, slerp(d0, d1, (t + 1) as f64 / k as f64)));
+                }
+            }
+            let poly: Vec<[f64; 3]> =
+                c.groups.iter().map(|&g| dir(g)).chain(out[first..].iter().map(|d| d.1)).collect();
+            out.push((c.center, mean_direction(&poly).unwrap_or(poly[0])));
+        }
+    }
+}
+
 impl<'a> FanRun<'a> {
     /// Plans the fans of `front` (the unsplit front, before the first layer) and splits it:
-    /// `None` when no node is fanned (the front is then unchanged).
+    /// `None` when no node is fanned (the front is then unchanged). The surface vertices with
+    /// `excluded[v]` keep one column; so do those whose planned cells fail, which are added
+    /// (*Fallback*).
     pub fn plan_and_split(
         surface: &'a SurfaceMesh,
         walls: &'a [bool],
         front: &mut Front,
         t: &LayerTuning,
+        excluded: &mut [bool],
     ) -> Option<FanRun<'a>> {
         let vertex_class = vertex_classes(front, surface.points.len(), t.fan_ridge_angle_deg);
-        let split = plan::plan_and_split(front, t)?;
+        let split = plan::plan_and_split(front, t, excluded)?;
         let nn2 = front.num_nodes();
         let mut node_fan = vec![u32::MAX; nn2];
         let mut interior = vec![false; nn2];
@@ -363,42 +460,19 @@ impl<'a> FanRun<'a> {
         let mut dirs: Vec<(u32, [f64; 3])> = Vec::new();
         for fv in 0..self.fan_nodes.num_rows() {
             let row = self.fan_nodes.row(fv);
-            let groups: &[u32] = match self.corner_of[fv] {
-                u32::MAX => &[row[0], row[row.len() - 1]],
-                c => &self.corners[c as usize].groups,
-            };
+            let groups = group_columns(&self.fan_nodes, &self.corner_of, &self.corners, fv);
             if groups.iter().all(|&g| front.is_active(g as usize)) {
                 let h = groups.iter().map(|&g| front.node_step[g as usize]).fold(f64::INFINITY, f64::min);
                 let h0 = groups.iter().map(|&g| front.node_h0[g as usize]).fold(f64::INFINITY, f64::min);
                 dirs.clear();
-                match self.corner_of[fv] {
-                    u32::MAX => {
-                        let k = row.len() - 1;
-                        let (d0, d1) = (front.node_dir[row[0] as usize], front.node_dir[row[k] as usize]);
-                        for (t, &n) in row.iter().enumerate().take(k).skip(1) {
-                            dirs.push((n, slerp(d0, d1, t as f64 / k as f64)));
-                        }
-                    }
-                    c => {
-                        let c = &self.corners[c as usize];
-                        let r = c.groups.len();
-                        for (j, arc) in c.arcs.iter().enumerate() {
-                            let d0 = front.node_dir[c.groups[j] as usize];
-                            let d1 = front.node_dir[c.groups[(j + 1) % r] as usize];
-                            let k = arc.len() + 1;
-                            for (t, &n) in arc.iter().enumerate() {
-                                dirs.push((n, slerp(d0, d1, (t + 1) as f64 / k as f64)));
-                            }
-                        }
-                        let poly: Vec<[f64; 3]> = c
-                            .groups
-                            .iter()
-                            .map(|&g| front.node_dir[g as usize])
-                            .chain(dirs.iter().map(|d| d.1))
-                            .collect();
-                        dirs.push((c.center, mean_direction(&poly).unwrap_or(poly[0])));
-                    }
-                }
+                placed_dirs(
+                    &self.fan_nodes,
+                    &self.corner_of,
+                    &self.corners,
+                    fv,
+                    &|g| front.node_dir[g as usize],
+                    &mut dirs,
+                );
                 for &(n, d) in &dirs {
                     let n = n as usize;
                     front.node_state[n] = NodeState::Active;
@@ -766,6 +840,41 @@ impl<'a> FanRun<'a> {
         }
         rebuild_topology(front);
         *checker = IntersectionChecker::new(self.surface, self.walls, front, self.proximity);
+    }
+
+    /// After the march: the fanned vertices to plan without a fan in another run (sorted). A
+    /// *seed* is a node that stopped before `num_layers` for a reason of its own (not
+    /// criterion 4, a tower or a caller's limit); a seed on a fanned vertex names that
+    /// vertex, a seed on a wall neighbour of fanned vertices (a single column closing their
+    /// fans, or a node whose cells they share) names those. Empty when no seed touches a fan.
+    pub fn implicated(&self, front: &Front, num_layers: u32) -> Vec<u32> {
+        let f0 = &self.front0;
+        let fanned_node = |n0: usize| self.node_fan[n0] != u32::MAX;
+        let mut out = Vec::new();
+        for (n, s) in front.node_state.iter().enumerate() {
+            let NodeState::Stopped(r) = *s else { continue };
+            let own = !matches!(
+                r,
+                StopReason::MaxLayers | StopReason::LayerJump | StopReason::NonManifold | StopReason::Limited
+            );
+            if !own || front.node_layer[n] >= num_layers {
+                continue;
+            }
+            let n0 = f0.vertex_node[front.node_base[n].idx()];
+            if !n0.is_some() {
+                continue;
+            }
+            if fanned_node(n0.idx()) {
+                out.push(front.node_base[n].0);
+            } else {
+                out.extend(
+                    f0.node_nbrs.row(n0.idx()).iter().filter(|m| fanned_node(m.idx())).map(|m| f0.node_base[m.idx()].0),
+                );
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
     }
 
     /// The fan part of the report, after the march (`columns` of the final front's nodes).

@@ -169,3 +169,96 @@ fn trailing_edge_meets_blunt_tip() {
         assert_eq!(out.stats.full_layer_fraction, 1.0, "{:?}", out.stats.stop_reason_counts);
     }
 }
+
+/// A lens whose rim edge is sharp on one side and blunt on the other: the slope of both cones
+/// next to the rim goes from `s_min` (at angle 0) to `s_max` (at angle π) and back, so the
+/// rim is a ridge (fluid angle above 240°, slope below tan 60°) on an arc around angle 0 that
+/// ends on both sides on a blunt edge: an open ridge with two ridge ends, like a sharp
+/// trailing edge running into a rounded tip.
+fn fading_lens(n: usize, s_min: f64, s_max: f64) -> SurfaceMesh {
+    let slope = |i: usize| {
+        let a = std::f64::consts::TAU * i as f64 / n as f64;
+        s_min + (s_max - s_min) * 0.5 * (1.0 - a.cos())
+    };
+    // apexes at ±3, a ring at r = 1/3 (z = ±2) and one at r = 2/3 (z = ±slope / 3), the rim
+    let mut points = vec![[0.0, 0.0, 3.0], [0.0, 0.0, -3.0]];
+    for k in 1..3 {
+        for up in [true, false] {
+            let r = k as f64 / 3.0;
+            for i in 0..n {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                let z = if k == 1 { 2.0 } else { slope(i) / 3.0 };
+                points.push([r * a.cos(), r * a.sin(), if up { z } else { -z }]);
+            }
+        }
+    }
+    for i in 0..n {
+        let a = std::f64::consts::TAU * i as f64 / n as f64;
+        points.push([a.cos(), a.sin(), 0.0]);
+    }
+    let ring = |k: usize, i: usize, up: bool| -> u32 {
+        if k == 3 {
+            (2 + 4 * n + i % n) as u32
+        } else {
+            (2 + ((k - 1) * 2 + usize::from(!up)) * n + i % n) as u32
+        }
+    };
+    let mut tris = Vec::new();
+    for up in [true, false] {
+        let apex = u32::from(!up);
+        for i in 0..n {
+            let mut push = |t: [u32; 3]| tris.push(if up { t } else { [t[0], t[2], t[1]] });
+            push([apex, ring(1, i, up), ring(1, i + 1, up)]);
+            for k in 1..3 {
+                let (a0, a1, b0, b1) = (ring(k, i, up), ring(k, i + 1, up), ring(k + 1, i, up), ring(k + 1, i + 1, up));
+                push([a0, b0, b1]);
+                push([a0, b1, a1]);
+            }
+        }
+    }
+    strata_mesh::shapes::oriented_outward(strata_mesh::shapes::from_indexed(points, &tris))
+}
+
+/// A sharp edge that ends on a blunt one (two ridge ends): no fan is built on the open ridge
+/// (a single column closing a fan would twist the lateral quads of its second layer, module
+/// docs, *Open ends*), so fans on give exactly the layers of fans off, and the run is valid.
+#[test]
+fn open_ridge_keeps_one_column() {
+    let s = fading_lens(24, 0.1, 3.0);
+    let on = generate_layers(&s, &[true], &fan_params(1e-3, 10)).unwrap();
+    let mut off_params = fan_params(1e-3, 10);
+    off_params.tuning.fans = false;
+    let off = generate_layers(&s, &[true], &off_params).unwrap();
+    let f = &on.stats.fans;
+    assert_eq!(f.ridge_end_layers.0, 2, "{f:?}");
+    assert!(f.ridge_layers.0 >= 3, "{f:?}");
+    assert_eq!((f.fan_vertices, f.fan_strips, f.retries), (0, 0, 0), "{f:?}");
+    assert_eq!(on.node_layers, off.node_layers);
+    assert_valid("fading lens", &s, &on);
+}
+
+/// The closed knife edge of [`knife_edge`] with one rim vertex's first height made negative:
+/// its planned fan would grow into the wall, so the planning check names it
+/// ([`super::validate::planned_failures`], exact orient3d on the planned cells), the vertex
+/// keeps one column, which opens the rim, and no fan is planned at all (the front unchanged).
+/// With the height left alone the plan is valid and fans the whole rim.
+#[test]
+fn fan_that_would_invert_keeps_one_column() {
+    let n = 24;
+    let s = lens(n, 3, 0.1);
+    let t = fan_params(1e-3, 1).tuning;
+    let rim0 = (2 + 2 * 2 * n) as u32;
+    let mut front = Front::build(&s, &[true], 1e-3).unwrap();
+    let mut excluded = vec![false; s.points.len()];
+    let run = FanRun::plan_and_split(&s, &[true], &mut front, &t, &mut excluded);
+    assert!(run.is_some() && excluded.iter().all(|&b| !b));
+    let mut front = Front::build(&s, &[true], 1e-3).unwrap();
+    let nn = front.num_nodes();
+    let node = front.vertex_node[rim0 as usize].idx();
+    front.node_h0[node] = -1e-3;
+    let mut excluded = vec![false; s.points.len()];
+    let run = FanRun::plan_and_split(&s, &[true], &mut front, &t, &mut excluded);
+    assert!(run.is_none());
+    assert!(excluded[rim0 as usize]);
+    assert_eq!(front.num_nodes(), nn);
+}
