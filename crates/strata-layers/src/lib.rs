@@ -98,8 +98,8 @@
 //!
 //! # Not yet
 //!
-//! Fans on open ridge networks (a sharp edge that runs into a rounded one keeps one column
-//! along its whole network, [`fans`] *Open ends*), the multi-normal triggers other than the geometric one, fans together with slip
+//! Fans whose angle changes fast along a ridge (they are taken out, [`fans`] *Open ends*),
+//! the multi-normal triggers other than the geometric one, fans together with slip
 //! planes (with a slip plane the fans are not built), sliding along curved non-wall patches
 //! (nodes on a wall edge shared with a non-planar non-wall patch stop with
 //! [`StopReason::Boundary`], and criterion 4 ramps the layers up from there), non-manifold
@@ -319,7 +319,22 @@ pub fn generate_layers_with_limits(
                 mesh = mesh0.clone();
                 checker = intersect::IntersectionChecker::new(surface, &skipped, &front, rp.tuning.proximity_factor);
             }
-            _ => break (fan_run, gap_limited),
+            _ => {
+                // a run with fans is kept only when its full-layer share is at least that of
+                // the run without any (fans, *Fallback*)
+                if let (Some(_), Some((front0, mesh0))) = (&fan_run, &initial) {
+                    let (mut f2, mut m2) = (front0.clone(), mesh0.clone());
+                    let mut c2 =
+                        intersect::IntersectionChecker::new(surface, &skipped, &f2, rp.tuning.proximity_factor);
+                    let g2 = march::march(&mut f2, &mut m2, &rp, &mut c2, &mut timings, limits, None, &mut slip);
+                    if fans::full_fraction(&f2, rp.num_layers) > fans::full_fraction(&front, rp.num_layers) {
+                        (front, mesh) = (f2, m2);
+                        retries = fans::MAX_FAN_RETRIES + 1;
+                        break (None, g2);
+                    }
+                }
+                break (fan_run, gap_limited);
+            }
         }
     };
     let t_finish = Instant::now();

@@ -336,6 +336,7 @@ pub(crate) fn march(
                 &mut dirty_face,
                 t.quality_stop,
                 &dir_min_dot,
+                fans_later,
                 &mut stops,
             );
             if let Some(fr) = &fan1 {
@@ -457,9 +458,17 @@ pub(crate) fn march(
         // Commit.
         let tc = Instant::now();
         planes.before_commit(front);
-        let owned = fan1.as_ref().map(|fr| fr.owned_faces(front, &moving));
+        let owned = match (&fan1, fans_later) {
+            (Some(fr), _) => Some(fr.owned_faces(front, &moving)),
+            (None, Some(fr)) => fr.split_faces(front, &moving),
+            (None, None) => None,
+        };
+        let old_top = (fan1.is_none() && owned.is_some()).then(|| front.node_top.clone());
         let layers_left = (p.num_layers - m + 1) as usize;
         commit_cells(front, mesh, &moving, &img, &mut new_top, layers_left, &mut reserved, owned.as_deref());
+        if let (Some(fr), Some(old), Some(own)) = (fans_later, &old_top, &owned) {
+            fr.commit_split_cells(front, mesh, &moving, old, own);
+        }
         planes.commit_band(front, mesh, &moving);
         checker.commit_layer(front);
         if let Some(fr) = fan1 {
@@ -468,8 +477,13 @@ pub(crate) fn march(
             topology_changed = true;
         }
         timings.commit += tc.elapsed().as_secs_f64();
+        // a run whose seeds touch fans is made again without them (crate::fans, *Fallback*):
+        // the rest of this one would be thrown away
+        if fans.as_deref().is_some_and(|fr| fr.seeded(front, p.num_layers)) {
+            break;
+        }
     }
-    for i in 0..nn {
+    for i in 0..front.num_nodes() {
         if front.node_state[i] == NodeState::Active {
             front.node_state[i] = NodeState::Stopped(StopReason::MaxLayers);
         }
@@ -482,7 +496,9 @@ pub(crate) fn march(
 /// threshold ([`quality_threshold`] of its node's `visibility`, the `min_dot` of its direction
 /// before smoothing) the worst such corner's node (pushed to `stops`). `lat[i]` is node `i`'s [`Lateral`] (`img[i] − pos`, or `NOT_MOVING`):
 /// a face whose prism [`prism_certified_from_laterals`] certifies stops nothing (what
-/// [`check_face_for_stop`] would say); every other face takes [`check_face_for_stop`].
+/// [`check_face_for_stop`] would say); every other face takes [`check_face_for_stop`]. From the
+/// second layer on, an element at a single column closing a fan is judged by the cells it is
+/// split into ([`FanRun::split_valid`]).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 fn check_dirty_faces(
@@ -494,6 +510,7 @@ fn check_dirty_faces(
     dirty_face: &mut [bool],
     quality_stop: f64,
     visibility: &[f64],
+    fans: Option<&FanRun>,
     stops: &mut Vec<(usize, StopReason)>,
 ) {
     let nf = front.num_faces();
@@ -520,9 +537,14 @@ fn check_dirty_faces(
         let bot = [front.node_pos[fc[0].idx()], front.node_pos[fc[1].idx()], front.node_pos[fc[2].idx()]];
         // the bottom face is the committed front: its shape and normal are the layer's
         // (`None` also for a face certified to stop nothing)
-        let Some(c) = check_face_for_stop(bot, top, mv, geo.face_shape[f], geo.face_normal[f], quality_stop) else {
+        let Some(mut c) = check_face_for_stop(bot, top, mv, geo.face_shape[f], geo.face_normal[f], quality_stop) else {
             continue;
         };
+        // an element split at a single column closing a fan is valid by its split cells
+        // (crate::fans, *Ridge ends*)
+        if !c.valid && fans.is_some_and(|fr| fr.split_valid(&fc, bot, top, moving)) {
+            c.valid = true;
+        }
         if !c.valid || c.worst_rho < 0.0 {
             stops.push((fc[c.worst].idx(), StopReason::Inverted));
         } else if c.worst_rel_rho < quality_stop {
@@ -572,7 +594,8 @@ fn quality_stop_corner(rel: [f64; 3], vis: [f64; 3], quality_stop: f64) -> Optio
 /// node order), the element of every face, and the front moved to the new points.
 /// `layers_left` counts this layer and the ones after it; `reserved` tells whether the output
 /// has been reserved for the rest of the march. The faces of `skip` (fan ends in the first
-/// layer, [`FanRun::owned_faces`]) build no cell here.
+/// layer, [`FanRun::owned_faces`]; faces at a closing column later, [`FanRun::split_faces`])
+/// build no cell here.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 fn commit_cells(

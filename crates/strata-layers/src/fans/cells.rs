@@ -6,6 +6,7 @@ use strata_mesh::geom::{dot, normalize};
 use strata_mesh::{Csr, PatchId};
 
 use super::tri_normal;
+use crate::transition::{element, element_kind, Element};
 
 /// One end of a strip: a fan (row `row` of the strip rows, read forwards or backwards; `fv`
 /// is its fanned vertex) or one column.
@@ -265,4 +266,30 @@ pub fn min_dihedral_deg(p: &[[f64; 3]; 4]) -> f64 {
         }
     }
     m
+}
+
+/// The element of a front face split at its moving corner `k`, a single column closing a fan
+/// (module docs of [`super`], *Ridge ends*), as local indices into `[bot_0, bot_1, bot_2,
+/// top_0, top_1, top_2]`: every lateral quad on an edge at `k` is split by its diagonal from
+/// `bot_k`. A prism becomes the pyramid on the quad opposite `k` with apex `bot_k` and the tet
+/// `(bot_k, top_k, top_b, top_c)`; a pyramid with `k` on its base becomes the two tets of that
+/// base diagonal; any other element is kept. Each cell is a sub-cell of the element (the
+/// pyramid's four sub-tetrahedra and the tet are among a prism's twelve), so the split is
+/// valid whenever the element is, and the quads it splits are only those at `k`'s column:
+/// with every face at `k` split alike, the cells are conforming.
+pub(crate) fn end_split(mv: [bool; 3], k: usize) -> [Option<Element<u8>>; 2] {
+    match element(element_kind(mv), [0u8, 1, 2], [3u8, 4, 5]) {
+        Some(Element::Prism(_)) => {
+            let (a, b, c) = (k as u8, ((k + 1) % 3) as u8, ((k + 2) % 3) as u8);
+            [Some(Element::Pyramid([b, b + 3, c + 3, c, a])), Some(Element::Tet([a, a + 3, b + 3, c + 3]))]
+        }
+        Some(Element::Pyramid(q)) => match (0..4).find(|&i| q[i] == k as u8) {
+            Some(i) => {
+                let b = |j: usize| q[(i + j) % 4];
+                [Some(Element::Tet([b(0), b(1), b(2), q[4]])), Some(Element::Tet([b(0), b(2), b(3), q[4]]))]
+            }
+            None => [Some(Element::Pyramid(q)), None],
+        },
+        e => [e, None],
+    }
 }

@@ -16,8 +16,8 @@
 //! meets a flat tip) whose faces, split at them into runs, each admit a visible direction,
 //! with neighbouring runs less than [`MAX_FAN_ANGLE_DEG`] apart and a star-shaped polygon of
 //! directions (see *Corners*), is a fanned *corner*. Nodes with one ridge edge (a ridge that
-//! ends on a smooth part of the wall) and nodes that could not be fanned keep one column, and
-//! so does every node of a ridge network that reaches one of them (see *Open ends*).
+//! ends on a smooth part of the wall) and nodes that could not be fanned keep one column and
+//! close the fans of their ridge neighbours (see *Ridge ends*, *Open ends*).
 //!
 //! # Normals (§3.2–§3.3)
 //!
@@ -82,30 +82,42 @@
 //!
 //! # Ridge ends
 //!
-//! A ridge edge with one fanned end `w` and one single-column end `s` would be the same strip
-//! with all of `s`'s fan points equal to its one column `s'`: the end prisms collapse to the
-//! pyramids `(s, w, w_0', s'; w_1')` and `(…, w_K'; w_{K−1}')`, the interior ones to the
-//! tets `(s, w, w_t', w_{t+1}')` and `(s, s', w_{t+1}', w_t')`, and the front gets the
-//! triangles `(s', w_{t+1}', w_t')`: a closed half-fan around the end node, valid in the first
-//! layer. It cannot grow a second layer: the prism on the half-fan face `(s', w_{t+1}', w_t')`
-//! has the lateral quad `(s', w_t', w_t'', s'')`, and with `e` along the ridge, `ε` the face's
-//! width at `w` (`h_1 Δθ`), `h` the second step of `w_t` and `φ` the angle about `e` between
-//! `s`'s direction and `d_t`, its sub-tetrahedron `(s', s'', w_t', w_{t+1}'')` has the sign of
-//! `ε cos φ − h sin φ`: positive only for `tan φ < ε / h ≈ Δθ / μ`, while `φ` sweeps the whole
-//! fan (`±` half its angle) as `t` goes from `0` to `K`, for any `K ≥ 2` and any fan angle.
-//! Measured: every such end stopped in layer 2 (ONERA M6's trailing edge on its rounded tip,
-//! the A319's tail trailing edges, the HyTRV's edges once a fan was taken out), and criterion 4
-//! ramped the ridge down from there.
+//! A ridge edge with one fanned end `w` and one single-column end `s` is the same strip with
+//! all of `s`'s fan points equal to its one column `s'`: the low end is `s`, so no quad is
+//! kept, and every sideways prism collapses to the tets `(s, w, w_t', w_{t+1}')` and `(s, s',
+//! w_{t+1}', w_t')` (2 K tets); the front gets the triangles `(s', w_{t+1}', w_t')`, a closed
+//! half-fan around the end node. The wall cells at `s` split every quad at `s`'s column by
+//! its diagonal from `s` ([`cells::end_split`]), which matches the strip tets.
+//!
+//! From the second layer on the prism on a half-fan face `(s', w_{t+1}', w_t')` is twisted:
+//! with `e` along the ridge, `ε` the face's width at `w` (`h_1 Δθ`), `h` the second step and
+//! `φ` the angle about `e` between `s`'s direction and `d_t`, its sub-tetrahedron `(s', s'',
+//! w_t', w_{t+1}'')` has the sign of `ε cos φ − h sin φ`, negative for `tan φ > Δθ / μ`, and
+//! `φ` sweeps half the fan angle on either side, so the prism is never valid as a prism.
+//! The layer's elements at a moving closing column are therefore split at it as in the first
+//! layer ([`cells::end_split`]: a prism becomes the pyramid on the quad opposite `s` with apex
+//! `s`'s bottom point and the tet `(s, s^+, y^+, z^+)`; a pyramid with `s` on its base the
+//! two tets of that diagonal), and judged by those cells ([`FanRun::split_valid`], exact
+//! `orient3d`; the unsplit element's validity implies theirs, they are among its
+//! sub-tetrahedra). The split tet of the half-fan prism only uses the *tops* of the fan
+//! columns: in the frame of the proof, `det(s^+ − s', y^+ − s', z^+ − s')` is `h L (h_1 + h)
+//! (sin θ_{t+1} − sin θ_t)` for a column of `s` along the fan's middle direction, ridge edge
+//! length `L` and fan angles `θ_t` increasing within `(−90°, 90°)`: positive for every `t`,
+//! `K` and layer height. All faces at `s` are split alike and the quads opposite `s` are kept,
+//! so the cells are conforming; a face has at most one moving closing column (the first layer
+//! stops the second of two on a wall face, and a fan face has one single end). Measured: the
+//! sharp trailing edges ending on a flat tip below φ_fan and fading into a blunt edge (the
+//! tests) keep every layer.
 //!
 //! # Open ends
 //!
-//! So the plan fans only *closed ridge networks*: the ridge edges joined at their fanned ends
-//! (ridge nodes and corners); a network with a ridge edge that has one fanned and one single
-//! end keeps one column at every node. A closed ridge (a knife edge around a lens), ridges
-//! between fanned corners (a box, a sharp or blunt trailing edge meeting a flat tip) are
-//! fanned; a sharp trailing edge that runs into a rounded tip, or a ridge with a node that
-//! could not be fanned, is not. The strip code still handles single ends (the first layer
-//! after a fan's planned cells fail at run time).
+//! So open ridges are fanned like closed ones: a ridge that runs into a rounded tip, into a
+//! junction, or past a node that could not be fanned ends on single columns that close the
+//! fans. What still costs layers on an open ridge is the fan angle changing fast along it:
+//! the lateral quads between column `t` of two neighbouring fans twist by the difference of
+//! their angles, with the sign of the same expression, and a ridge that fades over few
+//! vertices gets inverted fan prisms in the first layers; those fans are taken out by the
+//! fallback.
 //!
 //! # Fallback
 //!
@@ -120,8 +132,12 @@
 //! * after the march, a node that stopped for a reason of its own on a fanned vertex, or next
 //!   to one ([`FanRun::implicated`]), names those vertices; the layer loop then runs again
 //!   from the start without them ([`crate::generate_layers`]), at most [`MAX_FAN_RETRIES`]
-//!   times, and once more without any fan after that. Without seeds at fans a run is kept as
-//!   it is.
+//!   times, and once more without any fan after that. The layer loop ends a run as soon as a
+//!   seed touches a fan ([`FanRun::seeded`]), so the runs made again cost the layers up to
+//!   that seed;
+//! * a run without seeds at fans is kept only when its full-layer share (fan columns counted
+//!   as nodes, [`full_fraction`]) is at least that of a run without any fan, which is made
+//!   for the comparison.
 //!
 //! # Transition
 //!
@@ -181,7 +197,7 @@ use crate::front::{Front, NodeState, StopReason};
 use crate::intersect::IntersectionChecker;
 use crate::params::LayerTuning;
 use crate::quality::{pyramid_valid, tet_valid};
-use crate::transition::{Lateral, NOT_MOVING};
+use crate::transition::{Element, Lateral, NOT_MOVING};
 use cells::{prism_cells, prism_faces, prism_keys, slerp, CornerFan, End, FanCell, Key, Strip};
 use topology::retain_nodes;
 
@@ -191,7 +207,7 @@ pub const MAX_FAN_ANGLE_DEG: f64 = 175.0;
 
 /// Runs of the layer loop with fans made again without the fans their seeds touch
 /// ([`FanRun::implicated`]) before the last run, without any fan (*Fallback*).
-pub const MAX_FAN_RETRIES: u32 = 3;
+pub const MAX_FAN_RETRIES: u32 = 12;
 
 /// Class of a wall vertex by its ridge edges (for the report).
 #[derive(Copy, Clone, PartialEq, Eq, Debug)]
@@ -266,6 +282,9 @@ pub struct FanRun<'a> {
     interior: Vec<bool>,
     /// Per node of the split front: the single column at the end of a strip (see *Ridge ends*).
     end_node: Vec<bool>,
+    /// Per node of the front from the second layer on: a single column closing a built fan
+    /// (its elements are split, see *Ridge ends*).
+    end_later: Vec<bool>,
     /// Per node of the current front: the spacing its transition rule measures (NaN: its own,
     /// see *Transition*).
     spacing: Vec<f64>,
@@ -411,6 +430,7 @@ impl<'a> FanRun<'a> {
             node_fan,
             interior,
             end_node,
+            end_later: Vec::new(),
             spacing,
             vertex_class,
             cells: (0, 0, f64::INFINITY, 0.0, 0, 0),
@@ -632,45 +652,75 @@ impl<'a> FanRun<'a> {
         front.faces.iter().map(|fc| fc.iter().any(|n| self.end_node[n.idx()] && moving[n.idx()])).collect()
     }
 
-    /// The first-layer cell of wall face `fc` at the moving strip-end column `s` (local corner
-    /// `k`): the face's element with every quad on an edge at `s` split by its diagonal from
-    /// `s`'s base vertex (so that it matches the strip tets, see *Ridge ends*): a prism
-    /// becomes the pyramid on the opposite quad with apex `s` and the tet `(s, s', y', z')`, a
-    /// pyramid with `s` on its base the two tets of that diagonal. Valid whenever the element
-    /// is (its validity checks every split).
-    fn end_face_cells(
-        bot: [VertexId; 3],
-        top: [VertexId; 3],
-        mv: [bool; 3],
-        k: usize,
+    /// The cells of front face `fc` at the moving closing column of local corner `k`
+    /// ([`cells::end_split`]), `bot` and `top` its corners' points before and after the layer.
+    fn end_face_cells(bot: [VertexId; 3], top: [VertexId; 3], mv: [bool; 3], k: usize, mesh: &mut VolumeMesh) {
+        let v = |i: u8| if i < 3 { bot[i as usize] } else { top[i as usize - 3] };
+        for e in cells::end_split(mv, k).into_iter().flatten() {
+            match e {
+                Element::Prism(q) => mesh.prisms.push(q.map(v)),
+                Element::Pyramid(q) => mesh.pyramids.push(q.map(v)),
+                Element::Tet(q) => mesh.tets.push(q.map(v)),
+            }
+        }
+    }
+
+    /// From the second layer on: the faces whose cells [`FanRun::commit_split_cells`] builds
+    /// (those at a moving single column closing a built fan, see *Ridge ends*); `None` when
+    /// there is no such column.
+    pub fn split_faces(&self, front: &Front, moving: &[bool]) -> Option<Vec<bool>> {
+        if !self.end_later.iter().any(|&b| b) {
+            return None;
+        }
+        Some(front.faces.iter().map(|fc| self.split_corner(fc, moving).is_some()).collect())
+    }
+
+    /// From the second layer on: the corner of face `fc` at which its element is split, its
+    /// first moving closing column (a face has at most one: the first layer stops the second
+    /// of two on a wall face, and a fan face has one single end).
+    #[inline]
+    fn split_corner(&self, fc: &[NodeId; 3], moving: &[bool]) -> Option<usize> {
+        (0..3).find(|&k| {
+            let n = fc[k].idx();
+            moving[n] && self.end_later.get(n).copied().unwrap_or(false)
+        })
+    }
+
+    /// From the second layer on: whether the element of face `fc` (corner points `bot`,
+    /// `top`) is valid as it is built, split at its closing column when it has one (exact
+    /// `orient3d` on the cells of [`cells::end_split`]); `false` when it has none (the caller
+    /// asks only about elements whose unsplit validity failed).
+    pub fn split_valid(&self, fc: &[NodeId; 3], bot: [[f64; 3]; 3], top: [[f64; 3]; 3], moving: &[bool]) -> bool {
+        let Some(k) = self.split_corner(fc, moving) else { return false };
+        let mv = fc.map(|n| moving[n.idx()]);
+        let v = |i: u8| if i < 3 { bot[i as usize] } else { top[i as usize - 3] };
+        cells::end_split(mv, k).into_iter().flatten().all(|e| match e {
+            Element::Prism(q) => crate::quality::prism_valid(&q.map(v)),
+            Element::Pyramid(q) => pyramid_valid(&q.map(v)),
+            Element::Tet(q) => tet_valid(&q.map(v)),
+        })
+    }
+
+    /// From the second layer on, after the commit of the other faces' cells (`front.node_top`
+    /// holds the new points, `old_top` the tops before the commit): the split cells of the
+    /// faces of [`FanRun::split_faces`].
+    pub fn commit_split_cells(
+        &self,
+        front: &Front,
         mesh: &mut VolumeMesh,
-    ) -> [usize; 2] {
-        use crate::transition::{element, element_kind, Element};
-        match element(element_kind(mv), bot, top) {
-            Some(Element::Prism(_)) => {
-                let (a, b, c) = (k, (k + 1) % 3, (k + 2) % 3);
-                let p = [bot[a], bot[b], bot[c], top[a], top[b], top[c]];
-                mesh.pyramids.push([p[1], p[4], p[5], p[2], p[0]]);
-                mesh.tets.push([p[0], p[3], p[4], p[5]]);
-                [1, 1]
+        moving: &[bool],
+        old_top: &[VertexId],
+        owned: &[bool],
+    ) {
+        for (f, fc) in front.faces.iter().enumerate() {
+            if !owned[f] {
+                continue;
             }
-            Some(Element::Pyramid(q)) => match (0..4).find(|&i| q[i] == bot[k]) {
-                Some(i) => {
-                    let b = |j: usize| q[(i + j) % 4];
-                    mesh.tets.push([b(0), b(1), b(2), q[4]]);
-                    mesh.tets.push([b(0), b(2), b(3), q[4]]);
-                    [2, 0]
-                }
-                None => {
-                    mesh.pyramids.push(q);
-                    [0, 1]
-                }
-            },
-            Some(Element::Tet(q)) => {
-                mesh.tets.push(q);
-                [1, 0]
+            if let Some(k) = self.split_corner(fc, moving) {
+                let bot = fc.map(|n| old_top[n.idx()]);
+                let top = fc.map(|n| front.node_top[n.idx()]);
+                Self::end_face_cells(bot, top, fc.map(|n| moving[n.idx()]), k, mesh);
             }
-            None => [0, 0],
         }
     }
 
@@ -821,6 +871,20 @@ impl<'a> FanRun<'a> {
                 *v = NodeId(new_id[v.idx()]);
             }
         }
+        self.end_later = vec![false; front.num_nodes()];
+        for s in &self.strips {
+            let fan_moved = s.ends.iter().any(|e| match *e {
+                End::Fan { fv, .. } => moving[self.fan_nodes.row(fv as usize)[0] as usize],
+                End::Single { .. } => false,
+            });
+            for e in s.ends {
+                if let End::Single { node } = e {
+                    if fan_moved && moving[node as usize] {
+                        self.end_later[new_id[node as usize] as usize] = true;
+                    }
+                }
+            }
+        }
         self.fan_node_final = vec![false; front.num_nodes()];
         for fv in 0..self.fan_nodes.num_rows() {
             let row = self.fan_nodes.row(fv);
@@ -877,6 +941,12 @@ impl<'a> FanRun<'a> {
         out
     }
 
+    /// After a layer: whether a seed touches a fan ([`FanRun::implicated`] not empty); the
+    /// layer loop then ends early, since the run is made again.
+    pub fn seeded(&self, front: &Front, num_layers: u32) -> bool {
+        !self.implicated(front, num_layers).is_empty()
+    }
+
     /// The fan part of the report, after the march (`columns` of the final front's nodes).
     pub fn stats(&self, front: &Front, points: &[[f64; 3]], columns: &Csr<VertexId>) -> FanStats {
         let (tets, pyrs, min_d, sum_d, nd, corner_tets) = self.cells;
@@ -907,6 +977,13 @@ impl<'a> FanRun<'a> {
         st.fan_prism_mean_rho = if np > 0 { sum_rho / np as f64 } else { 0.0 };
         st
     }
+}
+
+/// The share of the front's nodes (fan columns included) that reach `num_layers`, as
+/// [`crate::LayerStats::full_layer_fraction`] reports it.
+pub fn full_fraction(front: &Front, num_layers: u32) -> f64 {
+    let full = front.node_layer.iter().filter(|&&l| l >= num_layers).count();
+    full as f64 / front.num_nodes().max(1) as f64
 }
 
 /// The layers of the ridge, ridge-end and corner vertices (a vertex's layers are the fewest of

@@ -352,46 +352,6 @@ fn plan_once(front: &mut Front, t: &LayerTuning, excluded: &[bool]) -> Option<Sp
         .collect();
     let corner_plans: Vec<(CornerPlan, Vec<u32>)> =
         corner_plans.into_iter().zip(corner_k).filter(|(c, k)| corner_star_valid(c, k)).collect();
-    // closed ridge networks only (module docs, *Open ends*): the ridge edges joined at their
-    // fanned ends (ridge nodes and corners); a network with a ridge edge that has one fanned
-    // and one single end is not fanned
-    let mut is_corner = vec![false; nn];
-    for (c, _) in &corner_plans {
-        is_corner[c.node] = true;
-    }
-    let fanned_end = |n: usize| groups[n].is_some() || is_corner[n];
-    let mut net: Vec<u32> = (0..(nn + 3 * nf) as u32).collect();
-    let mut open_edges = Vec::new();
-    for (f, tri) in front.faces.iter().enumerate() {
-        for e in 0..3 {
-            let adj = front.face_adj[f][e];
-            if !ridge[3 * f + e] || (adj / 3) as usize <= f {
-                continue;
-            }
-            let slot = (nn + 3 * f + e) as u32;
-            let ends = [tri[e].idx(), tri[(e + 1) % 3].idx()];
-            for n in ends {
-                if fanned_end(n) {
-                    union(&mut net, slot, n as u32);
-                }
-            }
-            if fanned_end(ends[0]) != fanned_end(ends[1]) {
-                open_edges.push(slot);
-            }
-        }
-    }
-    let mut open = vec![false; net.len()];
-    for slot in open_edges {
-        let root = find(&mut net, slot) as usize;
-        open[root] = true;
-    }
-    for i in 0..nn {
-        if groups[i].is_some() && open[find(&mut net, i as u32) as usize] {
-            groups[i] = None;
-        }
-    }
-    let corner_plans: Vec<(CornerPlan, Vec<u32>)> =
-        corner_plans.into_iter().filter(|(c, _)| !open[find(&mut net, c.node as u32) as usize]).collect();
     let fanned: Vec<usize> = (0..nn).filter(|&i| groups[i].is_some()).collect();
     if fanned.is_empty() && corner_plans.is_empty() {
         return None;

@@ -219,29 +219,61 @@ fn fading_lens(n: usize, s_min: f64, s_max: f64) -> SurfaceMesh {
     strata_mesh::shapes::oriented_outward(strata_mesh::shapes::from_indexed(points, &tris))
 }
 
-/// A sharp edge that ends on a blunt one (two ridge ends): no fan is built on the open ridge
-/// (a single column closing a fan would twist the lateral quads of its second layer, module
-/// docs, *Open ends*), so fans on give exactly the layers of fans off, and the run is valid.
+/// A sharp edge that fades into a blunt one (two ridge ends), like a sharp trailing edge
+/// running into a rounded tip: with 72 rim vertices and the cones' slope at the rim from 0.1
+/// to 2.5, the 44 rim vertices around angle 0 are a ridge and its two ends are single columns
+/// closing the fans of their neighbours (module docs, *Ridge ends*). Every ridge vertex is
+/// fanned (K = 6: 7 columns each), the 45 strips include the two at the ends, each a half-fan
+/// of tets and two pyramids, and from the second layer on the elements at the closing columns
+/// are split at them. After 10 layers every cell is valid and conforming, the cap closed, no
+/// retry was needed, every wall node has the full count, as without fans.
 #[test]
-fn open_ridge_keeps_one_column() {
-    let s = fading_lens(24, 0.1, 3.0);
-    let on = generate_layers(&s, &[true], &fan_params(1e-3, 10)).unwrap();
-    let mut off_params = fan_params(1e-3, 10);
-    off_params.tuning.fans = false;
-    let off = generate_layers(&s, &[true], &off_params).unwrap();
-    let f = &on.stats.fans;
-    assert_eq!(f.ridge_end_layers.0, 2, "{f:?}");
-    assert!(f.ridge_layers.0 >= 3, "{f:?}");
-    assert_eq!((f.fan_vertices, f.fan_strips, f.retries), (0, 0, 0), "{f:?}");
-    assert_eq!(on.node_layers, off.node_layers);
-    assert_valid("fading lens", &s, &on);
+fn open_ridge_ends_on_a_rounded_tip() {
+    let s = fading_lens(72, 0.1, 2.5);
+    for layers in [1, 2, 10] {
+        let on = generate_layers(&s, &[true], &fan_params(1e-3, layers)).unwrap();
+        let f = &on.stats.fans;
+        assert_valid("fading lens", &s, &on);
+        assert_eq!((f.ridge_layers.0, f.ridge_end_layers.0), (44, 2), "{f:?}");
+        assert_eq!((f.fan_vertices, f.fan_corners, f.fan_strips, f.retries), (44, 0, 45, 0), "{f:?}");
+        assert_eq!(f.fan_nodes, 44 * 7, "{f:?}");
+        // 43 strips between fans: 2 pyramids and 2 + 3 · 4 tets; 2 closing strips: 2 tets
+        // per sideways prism (module docs, *Ridge ends*)
+        assert_eq!((f.fan_pyramids, f.fan_tets), (2 * 43, 43 * 14 + 2 * 12), "{f:?}");
+        assert_eq!(f.ridge_end_layers, (2, layers, layers as f64), "{f:?}");
+        assert_eq!(on.stats.full_layer_fraction, 1.0, "{:?}", on.stats.stop_reason_counts);
+    }
+}
+
+/// A sharp trailing edge ending on a blunt (flat) tip with the tip's outline below the ridge
+/// angle (φ_fan = 300°: the knife edge, about 344°, is a ridge, the tip's 270° edges are not):
+/// the trailing edge is an open ridge whose two ends, at root and tip, are single columns.
+/// Its 5 inner vertices are fanned (K = 6), 6 strips (2 closing ones), and every layer is
+/// valid, conforming and closed up to 10, every wall node at the full count.
+#[test]
+fn open_ridge_ends_on_a_blunt_tip() {
+    let s = strata_mesh::shapes::naca_wing(24, 6, 1.0, 1.0, 0.0, true);
+    for layers in [1, 2, 10] {
+        let mut p = fan_params(1e-3, layers);
+        p.tuning.fan_ridge_angle_deg = 300.0;
+        let on = generate_layers(&s, &[true], &p).unwrap();
+        let f = &on.stats.fans;
+        assert_valid("wing", &s, &on);
+        assert_eq!((f.ridge_layers.0, f.ridge_end_layers.0), (5, 2), "{f:?}");
+        assert_eq!((f.fan_vertices, f.fan_strips, f.retries), (5, 6, 0), "{f:?}");
+        assert_eq!(f.fan_nodes, 5 * 7, "{f:?}");
+        assert_eq!((f.fan_pyramids, f.fan_tets), (2 * 4, 4 * 14 + 2 * 12), "{f:?}");
+        assert_eq!(f.ridge_end_layers, (2, layers, layers as f64), "{f:?}");
+        assert_eq!(on.stats.full_layer_fraction, 1.0, "{:?}", on.stats.stop_reason_counts);
+    }
 }
 
 /// The closed knife edge of [`knife_edge`] with one rim vertex's first height made negative:
 /// its planned fan would grow into the wall, so the planning check names it
 /// ([`super::validate::planned_failures`], exact orient3d on the planned cells), the vertex
-/// keeps one column, which opens the rim, and no fan is planned at all (the front unchanged).
-/// With the height left alone the plan is valid and fans the whole rim.
+/// keeps one column, and so do its two neighbours (their strips closing on it would grow
+/// into the wall): the other 21 are fanned (6 columns added to each), closed by them. With
+/// the height left alone the plan is valid and fans the whole rim.
 #[test]
 fn fan_that_would_invert_keeps_one_column() {
     let n = 24;
@@ -258,7 +290,9 @@ fn fan_that_would_invert_keeps_one_column() {
     front.node_h0[node] = -1e-3;
     let mut excluded = vec![false; s.points.len()];
     let run = FanRun::plan_and_split(&s, &[true], &mut front, &t, &mut excluded);
-    assert!(run.is_none());
+    assert!(run.is_some());
     assert!(excluded[rim0 as usize]);
-    assert_eq!(front.num_nodes(), nn);
+    assert_eq!(excluded.iter().filter(|&&b| b).count(), 3);
+    assert_eq!(front.num_nodes(), nn + 21 * 6);
+    assert_eq!(front.vertex_node[rim0 as usize].idx(), node);
 }
