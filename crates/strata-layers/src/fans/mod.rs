@@ -151,25 +151,26 @@
 //! # Default: off
 //!
 //! `LayerTuning::fans` stays off by default. Measured with `scripts/feature_layers_matrix.sh`
-//! (RANS and quick settings of each geometry's README), fans on now give the full-layer share
-//! of fans off on every case, with no inverted cell, but they only stay where ridges are
-//! closed, and their prisms are thin by construction:
+//! (RANS and quick settings of each geometry's README), fans on give at least the full-layer
+//! share of fans off on every case (the comparison of *Fallback* guarantees it), with no
+//! inverted cell:
 //!
-//! * ONERA M6 (both meshes): the trailing edge runs into the rounded tip, so it is an open
-//!   network (*Open ends*) and no fan is planned; A319 (both meshes): the closed networks
-//!   planned are taken out by the fallback (seeds at fan columns in the first layers), and the tail
-//!   trailing edges are open; the HyTRV at its RANS setting: the fans of one closed network
-//!   invert in layer 28 and are taken out. These runs equal fans off, at the price of one
-//!   more march;
-//! * the sharp cube, both NACA 0012 wings and the HyTRV at its quick setting keep their fans
-//!   and the full count, and checkMesh's max skewness on the blunt NACA wing drops from 18 to
-//!   1.1 (no failed check besides aspect ratio), but the fan tets are slivers (min dihedral
-//!   0.03°, from strips as flat as the prisms beside them);
-//! * the prisms grown on fan faces have a low ρ and a high equiangle skewness by their
-//!   shape: a fan face is as wide as the fan's angular step times the stack height and as
-//!   long as a wall edge, so the shares of prisms with ρ < 0.2 and skewness > 0.9 rise on
-//!   every fanned case (cube RANS 0 % → 14 % and 0 % → 14 %, sharp NACA quick 6.7 % → 13.4 %
-//!   and 3.0 % → 10.9 %, HyTRV quick 0 % → 1.3 %).
+//! * A319 (both meshes) keeps most of its fans, open trailing edges included (coarse RANS
+//!   98.47 % against 98.36 %, quick 86.63 % against 85.79 %; fine 99.52 % against 99.50 %,
+//!   94.83 % against 93.95 %), after up to 9 runs made again; ONERA M6 (both meshes) is
+//!   kept without fans by the comparison (its fanned runs lose nodes at the tip's trailing
+//!   edge); the HyTRV, the cube and both NACA 0012 wings keep their fans and the full count;
+//! * checkMesh on the blunt NACA wing: max skewness 1.13 instead of 18.0 (no failed check
+//!   besides aspect ratio); on the A319 coarse mesh 17.6 instead of 18.1 with 1,409 highly
+//!   skewed faces instead of 2,317: the fans taken out by the fallback leave their ridges as
+//!   they are without fans;
+//! * the fan tets are slivers (min dihedral 0.03°, from strips as flat as the prisms beside
+//!   them), and the prisms grown on fan faces have a low ρ and a high equiangle skewness by
+//!   their shape (a fan face is as wide as the fan's angular step times the stack height and
+//!   as long as a wall edge), so the shares of prisms with ρ < 0.2 and skewness > 0.9 rise on
+//!   every fanned case (A319 coarse RANS 2.0 % → 7.1 %, cube RANS 0 % → 14 %);
+//! * the runs made again cost time: A319 coarse RANS 20 s instead of 8 s, ONERA M6 fine 32 s
+//!   instead of 11 s (with the run without fans made for the comparison).
 //!
 //! # Intersections in the first layer
 //!
