@@ -16,8 +16,8 @@
 //! meets a flat tip) whose faces, split at them into runs, each admit a visible direction,
 //! with neighbouring runs less than [`MAX_FAN_ANGLE_DEG`] apart and a star-shaped polygon of
 //! directions (see *Corners*), is a fanned *corner*. Nodes with one ridge edge (a ridge that
-//! ends on a smooth part of the wall) and nodes that could not be fanned keep one column;
-//! they close the fans of their fanned neighbours (see *Ridge ends*).
+//! ends on a smooth part of the wall) and nodes that could not be fanned keep one column and
+//! close the fans of their ridge neighbours (see *Ridge ends*, *Open ends*).
 //!
 //! # Normals (§3.2–§3.3)
 //!
@@ -82,14 +82,62 @@
 //!
 //! # Ridge ends
 //!
-//! A ridge edge with one fanned end `w` and one single-column end `s` (a ridge end, or a node
-//! that could not be fanned) is the same strip with all of `s`'s fan points equal to its one
-//! column `s'`: the strip's low end is `s`, the end prisms collapse to the pyramids `(s, w,
-//! w_0', s'; w_1')` and `(…, w_K'; w_{K−1}')`, the interior ones to the tets `(s, w, w_t',
-//! w_{t+1}')` and `(s, s', w_{t+1}', w_t')`, and the front gets the triangles `(s', w_{t+1}',
-//! w_t')`: a closed half-fan around the end node. When `s` does not move the pyramids become
-//! tets and the strip is `K` tets `(s, w, w_t', w_{t+1}')`. From layer 2 on `s` is an ordinary
-//! node whose manifold holds these fan faces.
+//! A ridge edge with one fanned end `w` and one single-column end `s` is the same strip with
+//! all of `s`'s fan points equal to its one column `s'`: the low end is `s`, so no quad is
+//! kept, and every sideways prism collapses to the tets `(s, w, w_t', w_{t+1}')` and `(s, s',
+//! w_{t+1}', w_t')` (2 K tets); the front gets the triangles `(s', w_{t+1}', w_t')`, a closed
+//! half-fan around the end node. The wall cells at `s` split every quad at `s`'s column by
+//! its diagonal from `s` ([`cells::end_split`]), which matches the strip tets.
+//!
+//! From the second layer on the prism on a half-fan face `(s', w_{t+1}', w_t')` is twisted:
+//! with `e` along the ridge, `ε` the face's width at `w` (`h_1 Δθ`), `h` the second step and
+//! `φ` the angle about `e` between `s`'s direction and `d_t`, its sub-tetrahedron `(s', s'',
+//! w_t', w_{t+1}'')` has the sign of `ε cos φ − h sin φ`, negative for `tan φ > Δθ / μ`, and
+//! `φ` sweeps half the fan angle on either side, so the prism is never valid as a prism.
+//! The layer's elements at a moving closing column are therefore split at it as in the first
+//! layer ([`cells::end_split`]: a prism becomes the pyramid on the quad opposite `s` with apex
+//! `s`'s bottom point and the tet `(s, s^+, y^+, z^+)`; a pyramid with `s` on its base the
+//! two tets of that diagonal), and judged by those cells ([`FanRun::split_valid`], exact
+//! `orient3d`; the unsplit element's validity implies theirs, they are among its
+//! sub-tetrahedra). The split tet of the half-fan prism only uses the *tops* of the fan
+//! columns: in the frame of the proof, `det(s^+ − s', y^+ − s', z^+ − s')` is `h L (h_1 + h)
+//! (sin θ_{t+1} − sin θ_t)` for a column of `s` along the fan's middle direction, ridge edge
+//! length `L` and fan angles `θ_t` increasing within `(−90°, 90°)`: positive for every `t`,
+//! `K` and layer height. All faces at `s` are split alike and the quads opposite `s` are kept,
+//! so the cells are conforming; a face has at most one moving closing column (the first layer
+//! stops the second of two on a wall face, and a fan face has one single end). Measured: the
+//! sharp trailing edges ending on a flat tip below φ_fan and fading into a blunt edge (the
+//! tests) keep every layer.
+//!
+//! # Open ends
+//!
+//! So open ridges are fanned like closed ones: a ridge that runs into a rounded tip, into a
+//! junction, or past a node that could not be fanned ends on single columns that close the
+//! fans. What still costs layers on an open ridge is the fan angle changing fast along it:
+//! the lateral quads between column `t` of two neighbouring fans twist by the difference of
+//! their angles, with the sign of the same expression, and a ridge that fades over few
+//! vertices gets inverted fan prisms in the first layers; those fans are taken out by the
+//! fallback.
+//!
+//! # Fallback
+//!
+//! A fan is built only where it does not cost layers:
+//!
+//! * at planning time every node of the split front gets its planned direction (the
+//!   most-normal normal of its faces, visible with the margin; the placed columns from their
+//!   fan's group columns) and its first height, and the strip cells, the corner tets and the
+//!   wall cells at fan columns are checked at those images by exact `orient3d`
+//!   ([`validate`]); a fanned vertex whose cells fail keeps one column (which opens its
+//!   network), and the plan is made again until it is valid;
+//! * after the march, a node that stopped for a reason of its own on a fanned vertex, or next
+//!   to one ([`FanRun::implicated`]), names those vertices; the layer loop then runs again
+//!   from the start without them ([`crate::generate_layers`]), at most [`MAX_FAN_RETRIES`]
+//!   times, and once more without any fan after that. The layer loop ends a run as soon as a
+//!   seed touches a fan ([`FanRun::seeded`]), so the runs made again cost the layers up to
+//!   that seed;
+//! * a run without seeds at fans is kept only when its full-layer share (fan columns counted
+//!   as nodes, [`full_fraction`]) is at least that of a run without any fan, which is made
+//!   for the comparison.
 //!
 //! # Transition
 //!
@@ -103,21 +151,26 @@
 //! # Default: off
 //!
 //! `LayerTuning::fans` stays off by default. Measured with `scripts/feature_layers_matrix.sh`
-//! (RANS and quick settings of each geometry's README), fans on reach the full count on the
-//! sharp cube, the generated sharp NACA 0012 wing and the blunt-tip NACA wing (corners
-//! included), but not on aircraft:
+//! (RANS and quick settings of each geometry's README), fans on give at least the full-layer
+//! share of fans off on every case (the comparison of *Fallback* guarantees it), with no
+//! inverted cell:
 //!
-//! * a ridge that ends on a rounded tip (ONERA M6's trailing edge at the tip: *ridge ends*,
-//!   one ridge edge) keeps one column with a half-fan, which inverts in the second layer
-//!   once its manifold holds the fan faces; criterion 4 then ramps the whole trailing edge
-//!   down (ONERA M6 coarse RANS 98.5 % → 66 %, min layers 30 → 1);
-//! * on A319 fan strips are invalid already in the first layer at the tail's trailing edges
-//!   (ridges whose two group directions are far apart on badly shaped triangles), and the
-//!   fanned vertices stop at layer 0 (A319 coarse RANS 96.7 % → 0 %);
-//! * the prisms grown on fan faces have a low ρ and a high equiangle skewness by their
-//!   shape: a fan face is as wide as the fan's angular step times the stack height and as
-//!   long as a wall edge, so the shares of prisms with ρ < 0.2 and skewness > 0.9 rise on
-//!   every fanned case (sharp NACA quick 6.7 % → 13.4 % and 3.0 % → 10.9 %).
+//! * A319 (both meshes) keeps most of its fans, open trailing edges included (coarse RANS
+//!   98.47 % against 98.36 %, quick 86.63 % against 85.79 %; fine 99.52 % against 99.50 %,
+//!   94.83 % against 93.95 %), after up to 9 runs made again; ONERA M6 (both meshes) is
+//!   kept without fans by the comparison (its fanned runs lose nodes at the tip's trailing
+//!   edge); the HyTRV, the cube and both NACA 0012 wings keep their fans and the full count;
+//! * checkMesh on the blunt NACA wing: max skewness 1.13 instead of 18.0 (no failed check
+//!   besides aspect ratio); on the A319 coarse mesh 17.6 instead of 18.1 with 1,409 highly
+//!   skewed faces instead of 2,317: the fans taken out by the fallback leave their ridges as
+//!   they are without fans;
+//! * the fan tets are slivers (min dihedral 0.03°, from strips as flat as the prisms beside
+//!   them), and the prisms grown on fan faces have a low ρ and a high equiangle skewness by
+//!   their shape (a fan face is as wide as the fan's angular step times the stack height and
+//!   as long as a wall edge), so the shares of prisms with ρ < 0.2 and skewness > 0.9 rise on
+//!   every fanned case (A319 coarse RANS 2.0 % → 7.1 %, cube RANS 0 % → 14 %);
+//! * the runs made again cost time: A319 coarse RANS 20 s instead of 8 s, ONERA M6 fine 32 s
+//!   instead of 11 s (with the run without fans made for the comparison).
 //!
 //! # Intersections in the first layer
 //!
@@ -131,6 +184,7 @@ mod plan;
 #[cfg(test)]
 mod tests;
 mod topology;
+mod validate;
 
 use strata_mesh::geom::{normalize, sub};
 use strata_mesh::{Csr, FaceId, NodeId, PatchId, SurfaceMesh, VertexId, VolumeMesh};
@@ -144,13 +198,17 @@ use crate::front::{Front, NodeState, StopReason};
 use crate::intersect::IntersectionChecker;
 use crate::params::LayerTuning;
 use crate::quality::{pyramid_valid, tet_valid};
-use crate::transition::{Lateral, NOT_MOVING};
+use crate::transition::{Element, Lateral, NOT_MOVING};
 use cells::{prism_cells, prism_faces, prism_keys, slerp, CornerFan, End, FanCell, Key, Strip};
 use topology::retain_nodes;
 
 /// Group directions further apart than this (deg) are not fanned: the slerp between nearly
 /// opposite directions is ill-conditioned (a zero-thickness knife edge).
 pub const MAX_FAN_ANGLE_DEG: f64 = 175.0;
+
+/// Runs of the layer loop with fans made again without the fans their seeds touch
+/// ([`FanRun::implicated`]) before the last run, without any fan (*Fallback*).
+pub const MAX_FAN_RETRIES: u32 = 12;
 
 /// Class of a wall vertex by its ridge edges (for the report).
 #[derive(Copy, Clone, PartialEq, Eq, Debug)]
@@ -198,6 +256,9 @@ pub struct FanStats {
     pub ridge_end_layers: (usize, u32, f64),
     /// The same for corners (three or more ridge edges).
     pub corner_layers: (usize, u32, f64),
+    /// Runs of the layer loop made again without the fans their seeds touched (*Fallback*);
+    /// above [`MAX_FAN_RETRIES`] the last run had no fan.
+    pub retries: u32,
 }
 
 /// The fans of a run: the plan made on the unsplit front, then the state of the first layer.
@@ -222,6 +283,9 @@ pub struct FanRun<'a> {
     interior: Vec<bool>,
     /// Per node of the split front: the single column at the end of a strip (see *Ridge ends*).
     end_node: Vec<bool>,
+    /// Per node of the front from the second layer on: a single column closing a built fan
+    /// (its elements are split, see *Ridge ends*).
+    end_later: Vec<bool>,
     /// Per node of the current front: the spacing its transition rule measures (NaN: its own,
     /// see *Transition*).
     spacing: Vec<f64>,
@@ -254,17 +318,70 @@ fn mean_direction(d: &[[f64; 3]]) -> Option<[f64; 3]> {
     normalize(s)
 }
 
+/// The group columns of fanned vertex `fv`: `d_0` and `d_K` of a ridge fan, the run columns
+/// of a corner (their directions are the layer loop's; the other columns are placed).
+fn group_columns(fan_nodes: &Csr<u32>, corner_of: &[u32], corners: &[CornerFan], fv: usize) -> Vec<u32> {
+    let row = fan_nodes.row(fv);
+    match corner_of[fv] {
+        u32::MAX => vec![row[0], row[row.len() - 1]],
+        c => corners[c as usize].groups.clone(),
+    }
+}
+
+/// The placed columns of fanned vertex `fv` with their directions, from the directions `dir`
+/// of its group columns: a ridge fan's interior columns along `slerp(d_0, d_K, t / K)`, a
+/// corner's arc columns along the slerps of its arcs and its centre along the normalised mean
+/// of its polygon (appended to `out`).
+fn placed_dirs(
+    fan_nodes: &Csr<u32>,
+    corner_of: &[u32],
+    corners: &[CornerFan],
+    fv: usize,
+    dir: &impl Fn(u32) -> [f64; 3],
+    out: &mut Vec<(u32, [f64; 3])>,
+) {
+    let row = fan_nodes.row(fv);
+    match corner_of[fv] {
+        u32::MAX => {
+            let k = row.len() - 1;
+            let (d0, d1) = (dir(row[0]), dir(row[k]));
+            for (t, &n) in row.iter().enumerate().take(k).skip(1) {
+                out.push((n, slerp(d0, d1, t as f64 / k as f64)));
+            }
+        }
+        c => {
+            let c = &corners[c as usize];
+            let r = c.groups.len();
+            let first = out.len();
+            for (j, arc) in c.arcs.iter().enumerate() {
+                let d0 = dir(c.groups[j]);
+                let d1 = dir(c.groups[(j + 1) % r]);
+                let k = arc.len() + 1;
+                for (t, &n) in arc.iter().enumerate() {
+                    out.push((n, slerp(d0, d1, (t + 1) as f64 / k as f64)));
+                }
+            }
+            let poly: Vec<[f64; 3]> =
+                c.groups.iter().map(|&g| dir(g)).chain(out[first..].iter().map(|d| d.1)).collect();
+            out.push((c.center, mean_direction(&poly).unwrap_or(poly[0])));
+        }
+    }
+}
+
 impl<'a> FanRun<'a> {
     /// Plans the fans of `front` (the unsplit front, before the first layer) and splits it:
-    /// `None` when no node is fanned (the front is then unchanged).
+    /// `None` when no node is fanned (the front is then unchanged). The surface vertices with
+    /// `excluded[v]` keep one column; so do those whose planned cells fail, which are added
+    /// (*Fallback*).
     pub fn plan_and_split(
         surface: &'a SurfaceMesh,
         walls: &'a [bool],
         front: &mut Front,
         t: &LayerTuning,
+        excluded: &mut [bool],
     ) -> Option<FanRun<'a>> {
         let vertex_class = vertex_classes(front, surface.points.len(), t.fan_ridge_angle_deg);
-        let split = plan::plan_and_split(front, t)?;
+        let split = plan::plan_and_split(front, t, excluded)?;
         let nn2 = front.num_nodes();
         let mut node_fan = vec![u32::MAX; nn2];
         let mut interior = vec![false; nn2];
@@ -314,6 +431,7 @@ impl<'a> FanRun<'a> {
             node_fan,
             interior,
             end_node,
+            end_later: Vec::new(),
             spacing,
             vertex_class,
             cells: (0, 0, f64::INFINITY, 0.0, 0, 0),
@@ -363,42 +481,19 @@ impl<'a> FanRun<'a> {
         let mut dirs: Vec<(u32, [f64; 3])> = Vec::new();
         for fv in 0..self.fan_nodes.num_rows() {
             let row = self.fan_nodes.row(fv);
-            let groups: &[u32] = match self.corner_of[fv] {
-                u32::MAX => &[row[0], row[row.len() - 1]],
-                c => &self.corners[c as usize].groups,
-            };
+            let groups = group_columns(&self.fan_nodes, &self.corner_of, &self.corners, fv);
             if groups.iter().all(|&g| front.is_active(g as usize)) {
                 let h = groups.iter().map(|&g| front.node_step[g as usize]).fold(f64::INFINITY, f64::min);
                 let h0 = groups.iter().map(|&g| front.node_h0[g as usize]).fold(f64::INFINITY, f64::min);
                 dirs.clear();
-                match self.corner_of[fv] {
-                    u32::MAX => {
-                        let k = row.len() - 1;
-                        let (d0, d1) = (front.node_dir[row[0] as usize], front.node_dir[row[k] as usize]);
-                        for (t, &n) in row.iter().enumerate().take(k).skip(1) {
-                            dirs.push((n, slerp(d0, d1, t as f64 / k as f64)));
-                        }
-                    }
-                    c => {
-                        let c = &self.corners[c as usize];
-                        let r = c.groups.len();
-                        for (j, arc) in c.arcs.iter().enumerate() {
-                            let d0 = front.node_dir[c.groups[j] as usize];
-                            let d1 = front.node_dir[c.groups[(j + 1) % r] as usize];
-                            let k = arc.len() + 1;
-                            for (t, &n) in arc.iter().enumerate() {
-                                dirs.push((n, slerp(d0, d1, (t + 1) as f64 / k as f64)));
-                            }
-                        }
-                        let poly: Vec<[f64; 3]> = c
-                            .groups
-                            .iter()
-                            .map(|&g| front.node_dir[g as usize])
-                            .chain(dirs.iter().map(|d| d.1))
-                            .collect();
-                        dirs.push((c.center, mean_direction(&poly).unwrap_or(poly[0])));
-                    }
-                }
+                placed_dirs(
+                    &self.fan_nodes,
+                    &self.corner_of,
+                    &self.corners,
+                    fv,
+                    &|g| front.node_dir[g as usize],
+                    &mut dirs,
+                );
                 for &(n, d) in &dirs {
                     let n = n as usize;
                     front.node_state[n] = NodeState::Active;
@@ -558,45 +653,75 @@ impl<'a> FanRun<'a> {
         front.faces.iter().map(|fc| fc.iter().any(|n| self.end_node[n.idx()] && moving[n.idx()])).collect()
     }
 
-    /// The first-layer cell of wall face `fc` at the moving strip-end column `s` (local corner
-    /// `k`): the face's element with every quad on an edge at `s` split by its diagonal from
-    /// `s`'s base vertex (so that it matches the strip tets, see *Ridge ends*): a prism
-    /// becomes the pyramid on the opposite quad with apex `s` and the tet `(s, s', y', z')`, a
-    /// pyramid with `s` on its base the two tets of that diagonal. Valid whenever the element
-    /// is (its validity checks every split).
-    fn end_face_cells(
-        bot: [VertexId; 3],
-        top: [VertexId; 3],
-        mv: [bool; 3],
-        k: usize,
+    /// The cells of front face `fc` at the moving closing column of local corner `k`
+    /// ([`cells::end_split`]), `bot` and `top` its corners' points before and after the layer.
+    fn end_face_cells(bot: [VertexId; 3], top: [VertexId; 3], mv: [bool; 3], k: usize, mesh: &mut VolumeMesh) {
+        let v = |i: u8| if i < 3 { bot[i as usize] } else { top[i as usize - 3] };
+        for e in cells::end_split(mv, k).into_iter().flatten() {
+            match e {
+                Element::Prism(q) => mesh.prisms.push(q.map(v)),
+                Element::Pyramid(q) => mesh.pyramids.push(q.map(v)),
+                Element::Tet(q) => mesh.tets.push(q.map(v)),
+            }
+        }
+    }
+
+    /// From the second layer on: the faces whose cells [`FanRun::commit_split_cells`] builds
+    /// (those at a moving single column closing a built fan, see *Ridge ends*); `None` when
+    /// there is no such column.
+    pub fn split_faces(&self, front: &Front, moving: &[bool]) -> Option<Vec<bool>> {
+        if !self.end_later.iter().any(|&b| b) {
+            return None;
+        }
+        Some(front.faces.iter().map(|fc| self.split_corner(fc, moving).is_some()).collect())
+    }
+
+    /// From the second layer on: the corner of face `fc` at which its element is split, its
+    /// first moving closing column (a face has at most one: the first layer stops the second
+    /// of two on a wall face, and a fan face has one single end).
+    #[inline]
+    fn split_corner(&self, fc: &[NodeId; 3], moving: &[bool]) -> Option<usize> {
+        (0..3).find(|&k| {
+            let n = fc[k].idx();
+            moving[n] && self.end_later.get(n).copied().unwrap_or(false)
+        })
+    }
+
+    /// From the second layer on: whether the element of face `fc` (corner points `bot`,
+    /// `top`) is valid as it is built, split at its closing column when it has one (exact
+    /// `orient3d` on the cells of [`cells::end_split`]); `false` when it has none (the caller
+    /// asks only about elements whose unsplit validity failed).
+    pub fn split_valid(&self, fc: &[NodeId; 3], bot: [[f64; 3]; 3], top: [[f64; 3]; 3], moving: &[bool]) -> bool {
+        let Some(k) = self.split_corner(fc, moving) else { return false };
+        let mv = fc.map(|n| moving[n.idx()]);
+        let v = |i: u8| if i < 3 { bot[i as usize] } else { top[i as usize - 3] };
+        cells::end_split(mv, k).into_iter().flatten().all(|e| match e {
+            Element::Prism(q) => crate::quality::prism_valid(&q.map(v)),
+            Element::Pyramid(q) => pyramid_valid(&q.map(v)),
+            Element::Tet(q) => tet_valid(&q.map(v)),
+        })
+    }
+
+    /// From the second layer on, after the commit of the other faces' cells (`front.node_top`
+    /// holds the new points, `old_top` the tops before the commit): the split cells of the
+    /// faces of [`FanRun::split_faces`].
+    pub fn commit_split_cells(
+        &self,
+        front: &Front,
         mesh: &mut VolumeMesh,
-    ) -> [usize; 2] {
-        use crate::transition::{element, element_kind, Element};
-        match element(element_kind(mv), bot, top) {
-            Some(Element::Prism(_)) => {
-                let (a, b, c) = (k, (k + 1) % 3, (k + 2) % 3);
-                let p = [bot[a], bot[b], bot[c], top[a], top[b], top[c]];
-                mesh.pyramids.push([p[1], p[4], p[5], p[2], p[0]]);
-                mesh.tets.push([p[0], p[3], p[4], p[5]]);
-                [1, 1]
+        moving: &[bool],
+        old_top: &[VertexId],
+        owned: &[bool],
+    ) {
+        for (f, fc) in front.faces.iter().enumerate() {
+            if !owned[f] {
+                continue;
             }
-            Some(Element::Pyramid(q)) => match (0..4).find(|&i| q[i] == bot[k]) {
-                Some(i) => {
-                    let b = |j: usize| q[(i + j) % 4];
-                    mesh.tets.push([b(0), b(1), b(2), q[4]]);
-                    mesh.tets.push([b(0), b(2), b(3), q[4]]);
-                    [2, 0]
-                }
-                None => {
-                    mesh.pyramids.push(q);
-                    [0, 1]
-                }
-            },
-            Some(Element::Tet(q)) => {
-                mesh.tets.push(q);
-                [1, 0]
+            if let Some(k) = self.split_corner(fc, moving) {
+                let bot = fc.map(|n| old_top[n.idx()]);
+                let top = fc.map(|n| front.node_top[n.idx()]);
+                Self::end_face_cells(bot, top, fc.map(|n| moving[n.idx()]), k, mesh);
             }
-            None => [0, 0],
         }
     }
 
@@ -747,6 +872,20 @@ impl<'a> FanRun<'a> {
                 *v = NodeId(new_id[v.idx()]);
             }
         }
+        self.end_later = vec![false; front.num_nodes()];
+        for s in &self.strips {
+            let fan_moved = s.ends.iter().any(|e| match *e {
+                End::Fan { fv, .. } => moving[self.fan_nodes.row(fv as usize)[0] as usize],
+                End::Single { .. } => false,
+            });
+            for e in s.ends {
+                if let End::Single { node } = e {
+                    if fan_moved && moving[node as usize] {
+                        self.end_later[new_id[node as usize] as usize] = true;
+                    }
+                }
+            }
+        }
         self.fan_node_final = vec![false; front.num_nodes()];
         for fv in 0..self.fan_nodes.num_rows() {
             let row = self.fan_nodes.row(fv);
@@ -766,6 +905,47 @@ impl<'a> FanRun<'a> {
         }
         rebuild_topology(front);
         *checker = IntersectionChecker::new(self.surface, self.walls, front, self.proximity);
+    }
+
+    /// After the march: the fanned vertices to plan without a fan in another run (sorted). A
+    /// *seed* is a node that stopped before `num_layers` for a reason of its own (not
+    /// criterion 4, a tower or a caller's limit); a seed on a fanned vertex names that
+    /// vertex, a seed on a wall neighbour of fanned vertices (a single column closing their
+    /// fans, or a node whose cells they share) names those. Empty when no seed touches a fan.
+    pub fn implicated(&self, front: &Front, num_layers: u32) -> Vec<u32> {
+        let f0 = &self.front0;
+        let fanned_node = |n0: usize| self.node_fan[n0] != u32::MAX;
+        let mut out = Vec::new();
+        for (n, s) in front.node_state.iter().enumerate() {
+            let NodeState::Stopped(r) = *s else { continue };
+            let own = !matches!(
+                r,
+                StopReason::MaxLayers | StopReason::LayerJump | StopReason::NonManifold | StopReason::Limited
+            );
+            if !own || front.node_layer[n] >= num_layers {
+                continue;
+            }
+            let n0 = f0.vertex_node[front.node_base[n].idx()];
+            if !n0.is_some() {
+                continue;
+            }
+            if fanned_node(n0.idx()) {
+                out.push(front.node_base[n].0);
+            } else {
+                out.extend(
+                    f0.node_nbrs.row(n0.idx()).iter().filter(|m| fanned_node(m.idx())).map(|m| f0.node_base[m.idx()].0),
+                );
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// After a layer: whether a seed touches a fan ([`FanRun::implicated`] not empty); the
+    /// layer loop then ends early, since the run is made again.
+    pub fn seeded(&self, front: &Front, num_layers: u32) -> bool {
+        !self.implicated(front, num_layers).is_empty()
     }
 
     /// The fan part of the report, after the march (`columns` of the final front's nodes).
@@ -798,6 +978,13 @@ impl<'a> FanRun<'a> {
         st.fan_prism_mean_rho = if np > 0 { sum_rho / np as f64 } else { 0.0 };
         st
     }
+}
+
+/// The share of the front's nodes (fan columns included) that reach `num_layers`, as
+/// [`crate::LayerStats::full_layer_fraction`] reports it.
+pub fn full_fraction(front: &Front, num_layers: u32) -> f64 {
+    let full = front.node_layer.iter().filter(|&&l| l >= num_layers).count();
+    full as f64 / front.num_nodes().max(1) as f64
 }
 
 /// The layers of the ridge, ridge-end and corner vertices (a vertex's layers are the fewest of

@@ -251,8 +251,28 @@ pub(super) struct Split {
 }
 
 /// Plans the fans of `front` (the unsplit front, before the first layer) and splits it:
-/// `None` when no node is fanned (the front is then unchanged).
-pub(super) fn plan_and_split(front: &mut Front, t: &LayerTuning) -> Option<Split> {
+/// `None` when no node is fanned (the front is then unchanged). The vertices with
+/// `excluded[v]` keep one column, and so does every fanned vertex whose planned first-layer
+/// cells fail ([`super::validate::planned_failures`]; they are added to `excluded`): the plan
+/// is made again without them until its cells are valid (the exclusions only grow).
+pub(super) fn plan_and_split(front: &mut Front, t: &LayerTuning, excluded: &mut [bool]) -> Option<Split> {
+    let sin_margin = t.visibility_margin_deg.to_radians().sin();
+    loop {
+        let mut f = front.clone();
+        let split = plan_once(&mut f, t, excluded)?;
+        let mut grew = false;
+        for v in super::validate::planned_failures(&f, &split, sin_margin) {
+            grew |= !std::mem::replace(&mut excluded[v as usize], true);
+        }
+        if !grew {
+            *front = f;
+            return Some(split);
+        }
+    }
+}
+
+/// One plan of [`plan_and_split`], the vertices of `excluded` left out.
+fn plan_once(front: &mut Front, t: &LayerTuning, excluded: &[bool]) -> Option<Split> {
     let ridge = ridge_edges(front, t.fan_ridge_angle_deg);
     let r = ridge_counts(front, &ridge);
     let nn = front.num_nodes();
@@ -262,7 +282,7 @@ pub(super) fn plan_and_split(front: &mut Front, t: &LayerTuning) -> Option<Split
     let mut groups: Vec<Option<(Vec<u8>, f64)>> = vec![None; nn];
     let mut corner_plans: Vec<CornerPlan> = Vec::new();
     for i in 0..nn {
-        if !front.is_active(i) {
+        if !front.is_active(i) || excluded.get(front.node_base[i].idx()).copied().unwrap_or(false) {
             continue;
         }
         if r[i] >= 3 {
