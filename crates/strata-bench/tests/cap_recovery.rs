@@ -1,17 +1,29 @@
 //! First caps of the corpus whose missing disks bend around an edge or span a long needle
-//! strip, regenerated from [`strata_bench::corpus`]: no pair of apexes cones their cavities,
-//! and the advancing-front fill of `strata_tet`'s recovery takes them. Each fill (boundary
-//! recovery only, as the corpus runs it) must succeed with no boundary Steiner point, keep the
-//! surface points, make every tet positive by exact `orient3d`, and have every domain triangle
-//! as a face of exactly one tet, on the side its normal points to.
+//! strip, regenerated from [`strata_bench::corpus`]: no pair of apexes at heights of the order
+//! of the disk's radius cones their cavities. The apexes at heights of the order of a needle
+//! strip's width (down to 1e-4 of its length) and the advancing-front fill of `strata_tet`'s
+//! recovery take them: the strips of the long fan-tessellated cylinder and cone and of the
+//! decimated wings, and the disks bent around the sharp wing's trailing edge. Each fill (boundary recovery only, as the corpus runs it) must
+//! succeed with no boundary Steiner point, keep the surface points, make every tet positive by
+//! exact `orient3d`, and have every domain triangle as a face of exactly one tet, on the side
+//! its normal points to.
 use std::collections::HashMap;
 use strata_bench::corpus::{bodies, body_size, domain};
 use strata_bench::corpus_run::{cap_domain, cap_fill_params, layer_params, prepare};
 use strata_predicates::{orient3d, Sign};
 
-/// (body, first height / body size, layers) of caps the apex cavities do not recover.
-const CASES: [(&str, f64, u32); 2] =
-    [("fan_cylinder_n256_r0.1_l12", 1e-5, 20), ("decimated_wing_sharp_n28_m5_g8e-6_k4", 1e-3, 5)];
+/// (body, first height / body size, layers) of caps the apex cavities at radius heights do not
+/// recover.
+const CASES: [(&str, f64, u32); 7] = [
+    ("fan_cylinder_n256_r0.1_l12", 1e-5, 20),
+    ("decimated_wing_sharp_n28_m5_g8e-6_k4", 1e-3, 5),
+    // needle strips, by the apexes at strip-width heights
+    ("fan_cylinder_n256_r0.1_l12", 1e-3, 35),
+    ("fan_cylinder_n256_r0.1_l12", 1e-2, 35),
+    ("fan_cone_um", 1e-5, 20),
+    ("decimated_wing_sharp_n28_m5_g8e-6_k4", 1e-2, 35),
+    ("decimated_wing_blunt_n32_m7_g1e-5_k3", 1e-2, 35),
+];
 
 #[test]
 fn bent_and_needle_disks_of_first_caps_are_recovered() {

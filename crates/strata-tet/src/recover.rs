@@ -379,9 +379,14 @@ impl Sheets {
 }
 
 /// Heights of the apexes of [`Recovery::recover_disk_by_apexes`] above the disk, in units of
-/// the disk's radius (largest distance of a disk vertex from its centroid), lowest first: a
-/// low apex needs the smallest cavity; a higher one still sees a disk curved more strongly.
-const APEX_HEIGHTS: [f64; 6] = [0.05, 0.15, 0.4, 1.0, 2.5, 6.0];
+/// the disk's radius (largest distance of a disk vertex from its centroid). The first six,
+/// lowest first: a low apex needs the smallest cavity; a higher one still sees a disk curved
+/// more strongly. The last five are for needle strips (a few triangles of aspect up to 1e4
+/// side by side, as on a long cylinder's fan-tessellated side): the radius is half the
+/// strip's length, and an apex sees the whole strip and fits in the thin slab of tets around
+/// it only at a height of the order of the strip's width, down to 1e-4 of its length. They
+/// come after the others so that a disk the others recover is recovered as by them alone.
+const APEX_HEIGHTS: [f64; 11] = [0.05, 0.15, 0.4, 1.0, 2.5, 6.0, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2];
 
 /// Passes of the phases of [`Recovery::run`] without the advancing front.
 const MAX_PASSES: usize = 8;
@@ -511,15 +516,23 @@ impl<'a> Recovery<'a> {
     /// Up to `n` passes of the three phases of [`Self::run`]; true once no triangle is missing.
     fn passes(&mut self, n: usize) -> Result<bool, TetError> {
         let ntri = self.cons.tris.len();
+        let mut last: Option<Vec<u32>> = None;
         for _pass in 0..n {
             let missing: Vec<u32> =
                 (0..ntri as u32).filter(|&i| !self.face_present(self.cons.tris[i as usize])).collect();
             if missing.is_empty() {
                 return Ok(true);
             }
+            // a pass that recovered no triangle has tried every disk left with every fallback
+            // of its phases; the passes after it would try them again on a mesh only its
+            // failed flip searches changed, and fail on the same disks at the same cost
+            if last.as_ref() == Some(&missing) {
+                return Ok(false);
+            }
             self.recover_edges_by_flips(&missing)?;
             let open = self.recover_closed_faces(&missing)?;
             self.recover_open_disks(&open)?;
+            last = Some(missing);
         }
         Ok((0..ntri as u32).all(|i| self.face_present(self.cons.tris[i as usize])))
     }
