@@ -348,3 +348,59 @@ fn layer_seeds_are_reported_and_written_as_points() {
     let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&mrep).unwrap()).unwrap();
     assert_eq!(m["layers"]["seeds"], r["layers"]["seeds"]);
 }
+
+/// Runs the binary on `input` with `args` at `--threads 1` and `--threads 2` and asserts
+/// byte-identical outputs.
+fn same_bytes_for_one_and_two_threads(name: &str, command: &str, input: &Path, args: &[&str]) {
+    let d = tempfile::tempdir().unwrap();
+    let exe = env!("CARGO_BIN_EXE_strata");
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = d.path().join(format!("{name}-{threads}.vtu"));
+        let st = Command::new(exe)
+            .args([command, input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet", "--threads", threads])
+            .args(args)
+            .status()
+            .unwrap();
+        assert!(st.success(), "{name}: strata {command} failed at --threads {threads}");
+        outs.push(std::fs::read(&out).unwrap());
+        std::fs::remove_file(&out).unwrap();
+    }
+    assert!(outs[0] == outs[1], "{name}: `strata {command}` output differs between --threads 1 and 2");
+}
+
+/// The cases of `scripts/feature_layers_matrix.sh` (layers, at the RANS settings of each
+/// geometry's README) and of `scripts/checkmesh_matrix.sh` (whole meshes): the same bytes at
+/// 1 and 2 threads. Runs with `STRATA_LONG_TESTS=1` (a few minutes).
+#[test]
+fn matrix_cases_are_identical_for_one_and_two_threads() {
+    if std::env::var("STRATA_LONG_TESTS").map_or(true, |v| v != "1") {
+        eprintln!("SKIPPED: set STRATA_LONG_TESTS=1 for the thread-count determinism of the matrices");
+        return;
+    }
+    let Some(g) = geometry_dir() else { return };
+    let layers = [
+        ("onera_m6_coarse", "onera_m6/onera_m6_full_coarse.stl", "0.0016", "35"),
+        ("onera_m6_fine", "onera_m6/onera_m6_full_fine.stl", "0.0016", "35"),
+        ("a319_coarse", "a319_wing_body_tail/a319_coarse.stl", "0.004", "35"),
+        ("a319_fine", "a319_wing_body_tail/a319_fine.stl", "0.004", "35"),
+        ("hytrv_coarse", "hytrv_lifting_body/hytrv_coarse.stl", "0.003", "35"),
+        ("hemisphere_cylinder", "hemisphere_cylinder_aft_closure/hemisphere_cylinder_aft_closure_full.stl", "5e-5", "30"),
+        ("naca0012_blunt", "analytic/naca0012_wing_blunt.stl", "4e-6", "30"),
+        ("cube_sharp", "analytic/cube_sharp.stl", "1e-5", "30"),
+    ];
+    for (name, file, h0, n) in layers {
+        same_bytes_for_one_and_two_threads(name, "layers", &g.join(file), &["--first-height", h0, "--layers", n]);
+    }
+    let meshes = [
+        ("sphere", "analytic/sphere.stl", "1e-3", "20"),
+        ("cube_sharp", "analytic/cube_sharp.stl", "1e-3", "20"),
+        ("naca0012", "analytic/naca0012_wing_blunt.stl", "1e-4", "25"),
+        ("onera_m6_coarse", "onera_m6/onera_m6_full_coarse.stl", "0.05", "20"),
+        ("hemisphere_cylinder", "hemisphere_cylinder_aft_closure/hemisphere_cylinder_aft_closure_full.stl", "1e-3", "15"),
+        ("a319_coarse", "a319_wing_body_tail/a319_coarse.stl", "0.5", "20"),
+    ];
+    for (name, file, h0, n) in meshes {
+        same_bytes_for_one_and_two_threads(name, "mesh", &g.join(file), &["--first-height", h0, "--layers", n]);
+    }
+}
