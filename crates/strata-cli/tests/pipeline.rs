@@ -385,7 +385,12 @@ fn matrix_cases_are_identical_for_one_and_two_threads() {
         ("a319_coarse", "a319_wing_body_tail/a319_coarse.stl", "0.004", "35"),
         ("a319_fine", "a319_wing_body_tail/a319_fine.stl", "0.004", "35"),
         ("hytrv_coarse", "hytrv_lifting_body/hytrv_coarse.stl", "0.003", "35"),
-        ("hemisphere_cylinder", "hemisphere_cylinder_aft_closure/hemisphere_cylinder_aft_closure_full.stl", "5e-5", "30"),
+        (
+            "hemisphere_cylinder",
+            "hemisphere_cylinder_aft_closure/hemisphere_cylinder_aft_closure_full.stl",
+            "5e-5",
+            "30",
+        ),
         ("naca0012_blunt", "analytic/naca0012_wing_blunt.stl", "4e-6", "30"),
         ("cube_sharp", "analytic/cube_sharp.stl", "1e-5", "30"),
     ];
@@ -397,7 +402,12 @@ fn matrix_cases_are_identical_for_one_and_two_threads() {
         ("cube_sharp", "analytic/cube_sharp.stl", "1e-3", "20"),
         ("naca0012", "analytic/naca0012_wing_blunt.stl", "1e-4", "25"),
         ("onera_m6_coarse", "onera_m6/onera_m6_full_coarse.stl", "0.05", "20"),
-        ("hemisphere_cylinder", "hemisphere_cylinder_aft_closure/hemisphere_cylinder_aft_closure_full.stl", "1e-3", "15"),
+        (
+            "hemisphere_cylinder",
+            "hemisphere_cylinder_aft_closure/hemisphere_cylinder_aft_closure_full.stl",
+            "1e-3",
+            "15",
+        ),
         ("a319_coarse", "a319_wing_body_tail/a319_coarse.stl", "0.5", "20"),
     ];
     for (name, file, h0, n) in meshes {

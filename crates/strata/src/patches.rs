@@ -245,7 +245,10 @@ mod tests {
     fn the_smallest_setting_wins_on_shared_vertices_and_heights_are_graded() {
         let s = two_patch_box();
         let rules = [
-            PatchRule { pattern: "t*".into(), stack: PatchStack { layers: Some(5), first_height: Some(1e-4), growth: None } },
+            PatchRule {
+                pattern: "t*".into(),
+                stack: PatchStack { layers: Some(5), first_height: Some(1e-4), growth: None },
+            },
             PatchRule { pattern: "sides".into(), stack: PatchStack::default() },
         ];
         let per = resolve("box", &s, &rules).unwrap();
@@ -279,7 +282,8 @@ mod tests {
         let r = [PatchRule { pattern: "wing_*".into(), stack: PatchStack::default() }];
         let e = resolve("box.stl", &s, &r).unwrap_err().to_string();
         assert!(e.contains("wing_*") && e.contains("sides, top"), "{e}");
-        let r = [PatchRule { pattern: "top".into(), stack: PatchStack { first_height: Some(-1.0), ..Default::default() } }];
+        let r =
+            [PatchRule { pattern: "top".into(), stack: PatchStack { first_height: Some(-1.0), ..Default::default() } }];
         assert!(resolve("box.stl", &s, &r).is_err());
         let r = [PatchRule { pattern: "top".into(), stack: PatchStack { growth: Some(0.9), ..Default::default() } }];
         let e = resolve("box.stl", &s, &r).unwrap_err().to_string();

@@ -148,10 +148,8 @@ fn growth_per_patch_is_used_and_graded_across_the_border() {
     let h = stack_heights(&s, &out);
     let median = |want: [bool; 2], lo: f64, hi: f64| {
         // vertices of one patch, well away from the border (|z| > 0.5 on the unit sphere)
-        let mut v: Vec<f64> = (0..s.points.len())
-            .filter(|&v| on[v] == want && s.points[v][2].abs() > 0.5)
-            .map(|v| h[v])
-            .collect();
+        let mut v: Vec<f64> =
+            (0..s.points.len()).filter(|&v| on[v] == want && s.points[v][2].abs() > 0.5).map(|v| h[v]).collect();
         v.sort_by(f64::total_cmp);
         let m = v[v.len() / 2];
         assert!(m > lo && m < hi, "{want:?}: median stack {m}");

@@ -192,7 +192,10 @@ mod tests {
         }
         let r = json!({"status": "ok", "input": {"patches": patches, "triangles": 200}});
         let page = report_page("in.msh", &r, &[]);
-        assert!(page.contains("<th>patches</th><td>20 (farfield: 5 with 50 triangles; wall: 15 with 150 triangles)</td>"), "{page}");
+        assert!(
+            page.contains("<th>patches</th><td>20 (farfield: 5 with 50 triangles; wall: 15 with 150 triangles)</td>"),
+            "{page}"
+        );
         assert!(!page.contains("face3"));
     }
 }
