@@ -209,13 +209,17 @@ fn face_passes(
     (0..3).all(|k| rel[k] >= crate::march::quality_threshold(quality_stop, visibility[fc[k].idx()]))
 }
 
+/// Below this `sin` of the angle between two unit vectors, they count as equal or opposite
+/// (a construction tolerance: the great circle through them is not defined).
+const MIN_SLERP_SIN: f64 = 1e-12;
+
 /// The unit vector a fraction `t` of the way from the unit vector `a` to the unit vector `b`
 /// along the great circle (`None` when they are opposite or equal).
 fn slerp(a: [f64; 3], b: [f64; 3], t: f64) -> Option<[f64; 3]> {
     let c = dot(a, b).clamp(-1.0, 1.0);
     let w = c.acos();
     let s = w.sin();
-    if !(s > 1e-12) {
+    if s.is_nan() || s <= MIN_SLERP_SIN {
         return None;
     }
     normalize(add(scale(a, ((1.0 - t) * w).sin() / s), scale(b, (t * w).sin() / s)))
