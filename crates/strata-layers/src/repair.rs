@@ -386,6 +386,21 @@ mod tests {
     use strata_mesh::geom::sub;
     use strata_mesh::shapes::from_indexed;
 
+    /// The wall triangle `(pts[0], pts[1], pts[2])` closed into a tetrahedron by `pts[3]`, the
+    /// other three faces farfield: a front of that one triangle, with its nodes for the
+    /// points 0, 1, 2.
+    fn one_wall_triangle(pts: Vec<[f64; 3]>) -> (Front, [usize; 3]) {
+        let mut s = from_indexed(pts, &[[0, 1, 2], [1, 0, 3], [2, 1, 3], [0, 2, 3]]);
+        s.patches.push(strata_mesh::Patch::new("body", strata_mesh::BoundaryKind::Farfield));
+        for t in 1..4 {
+            s.tri_patch[t] = strata_mesh::PatchId(1);
+        }
+        let front = Front::build(&s, &[true, false], 1e-3).unwrap();
+        let node = |v: usize| front.node_base.iter().position(|b| b.idx() == v).unwrap();
+        let nodes = [node(0), node(1), node(2)];
+        (front, nodes)
+    }
+
     /// A needle triangle at the apex of a thin convex wedge (the tip trailing-edge corner of
     /// ONERA M6 fine, moved to the origin: a 0.28 × 5.8 mm sliver whose apex is the corner).
     /// The corner may only march about 9.5° above the needle's plane (the wedge's other side
@@ -407,14 +422,7 @@ mod tests {
         // needle alone
         let mut pts = pts;
         pts.push([0.0, 0.0, 100.0]);
-        let mut s = from_indexed(pts, &[[0, 1, 2], [1, 0, 3], [2, 1, 3], [0, 2, 3]]);
-        s.patches.push(strata_mesh::Patch::new("body", strata_mesh::BoundaryKind::Farfield));
-        for t in 1..4 {
-            s.tri_patch[t] = strata_mesh::PatchId(1);
-        }
-        let mut front = Front::build(&s, &[true, false], 1e-3).unwrap();
-        let node = |v: usize| front.node_base.iter().position(|b| b.idx() == v).unwrap();
-        let (n0, n1, n2) = (node(0), node(1), node(2));
+        let (mut front, [n0, n1, n2]) = one_wall_triangle(pts);
         let dirs = [
             [0.7282430317369939, -0.1598100176468631, -0.6664254234242728],
             [0.9612753252978633, 0.27558402057502884, -0.00178789742131966],
@@ -478,14 +486,7 @@ mod tests {
     #[test]
     fn a_corner_is_turned_anywhere_before_the_node_turns() {
         let pts = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.3, -5.0]];
-        let mut s = from_indexed(pts, &[[0, 1, 2], [1, 0, 3], [2, 1, 3], [0, 2, 3]]);
-        s.patches.push(strata_mesh::Patch::new("body", strata_mesh::BoundaryKind::Farfield));
-        for t in 1..4 {
-            s.tri_patch[t] = strata_mesh::PatchId(1);
-        }
-        let mut front = Front::build(&s, &[true, false], 1e-3).unwrap();
-        let node = |v: usize| front.node_base.iter().position(|b| b.idx() == v).unwrap();
-        let (ni, nj, nk) = (node(0), node(1), node(2));
+        let (mut front, [ni, nj, nk]) = one_wall_triangle(pts);
         let dirs = [[-0.05, 0.005, 0.999], [-0.013, -0.916, 0.401], [0.639, 0.653, 0.407]];
         for (k, n) in [ni, nj, nk].into_iter().enumerate() {
             front.node_dir[n] = normalize(dirs[k]).unwrap();
