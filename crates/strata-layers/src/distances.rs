@@ -209,7 +209,7 @@ fn compute_steps_impl(
         }
         let la = log_a[i];
         let a = if la == 0.0 { alpha_one } else { la.exp().clamp(t.alpha_min, t.alpha_max) };
-        let h = a * front.growth(i, p.growth).powi(m as i32 - 1) * front.node_h0[i];
+        let h = a * front.growth(i, p.growth).powi(m as i32 - 1) * front.node_h0[i] * front.squeeze(i);
         front.node_step[i] = h;
         if h > ratio * geo.spacing[i] && t.transition_stops {
             front.stop(i, StopReason::Transition);

@@ -127,6 +127,10 @@ pub struct Front {
     /// ([`crate::LayerParams::vertex_growth`]); empty: the global μ everywhere. See
     /// [`Front::growth`].
     pub node_growth: Vec<f64>,
+    /// Factor (≤ 1) on the heights of each node's remaining layers after it was squeezed
+    /// before a collision stop ([`crate::squeeze`]); empty: 1 everywhere. See
+    /// [`Front::squeeze`].
+    pub node_squeeze: Vec<f64>,
     /// Layers completed.
     pub node_layer: Vec<u32>,
     /// Active or stopped (with the reason).
@@ -168,6 +172,13 @@ impl Front {
     #[inline]
     pub fn growth(&self, n: usize, global: f64) -> f64 {
         self.node_growth.get(n).copied().unwrap_or(global)
+    }
+
+    /// The factor on node `n`'s layer heights from squeezing ([`crate::squeeze`]), 1 when
+    /// it was never squeezed.
+    #[inline]
+    pub fn squeeze(&self, n: usize) -> f64 {
+        self.node_squeeze.get(n).copied().unwrap_or(1.0)
     }
 
     /// Stops node `n` (no-op when already stopped).
@@ -319,6 +330,7 @@ impl Front {
             node_dir: vec![[0.0; 3]; nn],
             node_step: vec![0.0; nn],
             node_h0: vec![h0; nn],
+            node_squeeze: Vec::new(),
             node_growth: Vec::new(),
             node_layer: vec![0; nn],
             node_state,

@@ -134,6 +134,7 @@ pub mod planes;
 pub mod quality;
 mod repair;
 pub mod smooth;
+pub mod squeeze;
 pub mod transition;
 
 use std::time::Instant;
@@ -166,6 +167,11 @@ pub struct LayerStats {
     pub gap_limited_nodes: usize,
     /// Smallest first-layer height used (after the gap rule).
     pub min_first_height: f64,
+    /// Nodes squeezed before a collision stop ([`squeeze`]): their later layers are thinner
+    /// than planned.
+    pub squeezed_nodes: usize,
+    /// Smallest squeeze factor on a node's heights (1 when none was squeezed).
+    pub min_squeeze: f64,
     /// Cell counts.
     pub num_prisms: usize,
     /// Pyramids.
@@ -375,6 +381,8 @@ pub fn generate_layers_with_limits(
         stop_reason_counts: StopReason::ALL.iter().copied().zip(counts).collect(),
         gap_limited_nodes,
         min_first_height: front.node_h0.iter().copied().fold(f64::INFINITY, f64::min),
+        squeezed_nodes: front.node_squeeze.iter().filter(|&&s| s < 1.0).count(),
+        min_squeeze: front.node_squeeze.iter().copied().fold(1.0, f64::min),
         num_prisms: mesh.prisms.len(),
         num_pyramids: mesh.pyramids.len(),
         num_tets: mesh.tets.len(),

@@ -31,6 +31,7 @@ use crate::params::ResolvedParams;
 use crate::planes::SlipPlanes;
 use crate::repair::RepairMarks;
 use crate::smooth::{reuse_smoothing, smooth_directions_prepared, SmoothScratch};
+use crate::squeeze::SqueezeMarks;
 use crate::transition::{
     check_face_for_stop, corner_relative_rhos, element, element_kind, lateral, prism_certified_from_laterals, Element,
     Lateral, NOT_MOVING,
@@ -132,6 +133,8 @@ pub(crate) fn march(
     let mut stops: Vec<(usize, StopReason)> = Vec::new();
     // per node: whether its direction repair was tried in this layer (crate::repair)
     let mut repairs = RepairMarks::new(nn);
+    // per node: its squeezes in this layer (crate::squeeze)
+    let mut squeezes = SqueezeMarks::new(nn);
     // nodes on slip planes march in them (planes): their directions are not repaired
     let mut in_plane = vec![false; nn];
     for n in planes.nodes() {
@@ -154,6 +157,7 @@ pub(crate) fn march(
             dir_min_dot.resize(nn, 0.0);
             dirty_face.resize(nf, false);
             repairs.resize(nn);
+            squeezes.resize(nn);
             in_plane.resize(nn, false);
         }
         // first layer: the fans' interior columns are placed, not directed (crate::fans)
@@ -317,6 +321,7 @@ pub(crate) fn march(
             dirty_face[f] = front.faces[f].iter().any(|n| moving[n.idx()]);
         }
         repairs.new_layer();
+        squeezes.new_layer();
         let mut passes = 0;
         checker.set_layers_left(p.num_layers - m, max_growth);
         loop {
@@ -382,6 +387,18 @@ pub(crate) fn march(
                     sin_margin,
                     &in_plane,
                 );
+                // before a collision stop, the node takes a shorter step (crate::squeeze)
+                if t.squeeze {
+                    squeezes.squeeze_before_stops(
+                        front,
+                        &mut img,
+                        &mut lat,
+                        &moving,
+                        &mut dirty_face,
+                        &mut stops,
+                        &in_plane,
+                    );
+                }
             }
             for &(i, r) in &stops {
                 if moving[i] {

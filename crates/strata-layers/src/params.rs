@@ -127,6 +127,9 @@ pub struct LayerTuning {
     pub direction_smoothing_period: u32,
     /// Global smoothing iterations of the layers between two full smoothings (at most 10).
     pub direction_smoothing_repair_iters: u32,
+    /// Squeezing before a collision stop ([`crate::squeeze`]): a node whose step would
+    /// intersect or come too close to the front takes shorter steps first (on by default).
+    pub squeeze: bool,
     /// Multi-normals at sharp convex ridges and corners ([`crate::fans`], algorithms.md §3);
     /// off by default (see the module docs, *Default: off*).
     pub fans: bool,
@@ -162,6 +165,7 @@ impl Default for LayerTuning {
             global_smoothing_step: 1.0,
             direction_smoothing_period: 3,
             direction_smoothing_repair_iters: 2,
+            squeeze: true,
             fans: false,
             fan_ridge_angle_deg: 240.0,
             fan_step_deg: 30.0,

@@ -2,6 +2,7 @@
 
 mod needles;
 mod planes;
+mod squeeze;
 mod support;
 
 use strata_layers::StopReason;

@@ -733,6 +733,7 @@ pub fn layers_json(l: &LayerOutput) -> Value {
         "max_layers": st.max_layers,
         "stop_reasons": reasons,
         "seeds": {"count": seeds.len(), "nodes": &seeds[..seeds.len().min(MAX_REPORTED_SEEDS)]},
+        "squeezed": {"nodes": st.squeezed_nodes, "min_factor": st.min_squeeze},
         "fans": fans_json(&st.fans),
     })
 }

@@ -17,6 +17,9 @@ pub(super) fn append_node_like(front: &mut Front, i: usize) -> u32 {
     if !front.node_growth.is_empty() {
         front.node_growth.push(front.node_growth[i]);
     }
+    if !front.node_squeeze.is_empty() {
+        front.node_squeeze.push(front.node_squeeze[i]);
+    }
     front.node_layer.push(front.node_layer[i]);
     front.node_state.push(front.node_state[i]);
     front.node_class.push(front.node_class[i]);
@@ -40,6 +43,7 @@ pub(super) fn retain_nodes(front: &mut Front, keep: &[bool]) {
     r(&mut front.node_step, keep);
     r(&mut front.node_h0, keep);
     r(&mut front.node_growth, keep);
+    r(&mut front.node_squeeze, keep);
     r(&mut front.node_layer, keep);
     r(&mut front.node_state, keep);
     r(&mut front.node_class, keep);
