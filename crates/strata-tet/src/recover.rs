@@ -7,7 +7,10 @@
 //!    cross it are removed by edge-removal flips chosen by a dynamic program that minimizes the
 //!    remaining crossings (in the spirit of the shell transformation of Chen, Zheng, Zheng, Si,
 //!    Hassan, Morgan, Appl. Math. Model. 51, 2017, and of TetGen's flip search; H. Si, ACM TOMS
-//!    41(2), 2015; ideas only), and 2-3 flips of crossed faces.
+//!    41(2), 2015; ideas only), and 2-3 flips of crossed faces. With the lookahead
+//!    ([`recover_boundary`]), a search that no single flip advances takes a short sequence of
+//!    flips that together do ([`Recovery::flip_sequence`]); the entry point runs the recovery
+//!    with it, from the Delaunay tetrahedralization again, when the recovery without it fails.
 //! 3. **Cavity re-tetrahedralization** for what remains: the missing triangles are grouped into
 //!    disks `D` (connected through missing edges; the disk's border edges exist in the mesh).
 //!    The tets whose interiors meet `D` form a cavity whose boundary the border loop of `D`
@@ -30,6 +33,7 @@
 mod apex;
 mod exact;
 mod front;
+mod lookahead;
 
 use crate::flips::{edge_key, face_key};
 use crate::tds::*;
@@ -39,6 +43,7 @@ pub use exact::seg_cross_tri;
 #[cfg(test)]
 use exact::{coplanar_overlap, seg_cross_seg, seg_hits_tri_closed};
 pub(crate) use exact::{o3d, row_touched};
+use lookahead::FlipMove;
 use rustc_hash::{FxHashMap, FxHashSet};
 use strata_predicates::orient3d_filtered;
 use strata_predicates::Sign;
@@ -86,6 +91,10 @@ pub struct RecoveryStats {
     pub num_edges_by_flips: usize,
     /// Interior Steiner points added.
     pub num_steiner_interior: usize,
+    /// Flip sequences of the lookahead ([`Recovery::flip_sequence`]) that reduced a stall.
+    pub num_flip_sequences: usize,
+    /// The recovery was made again with the lookahead after the one without it failed.
+    pub lookahead_restart: bool,
 }
 
 impl Tetrahedralization {
@@ -121,6 +130,21 @@ impl Tetrahedralization {
         }
         n / 2
     }
+}
+
+/// Recovers the boundary `cons` in `tds` (the Delaunay tetrahedralization of the points),
+/// with at most `max_steiner` interior Steiner points, by [`Recovery::run`]; with `lookahead`
+/// every flip search passes its stalls by sequences of flips ([`Recovery::flip_sequence`]).
+pub fn recover_boundary(
+    tds: &mut Tetrahedralization,
+    cons: &Constraints,
+    max_steiner: usize,
+    lookahead: bool,
+) -> Result<RecoveryStats, TetError> {
+    let mut rec = Recovery::new(tds, cons, max_steiner);
+    rec.lookahead = lookahead;
+    rec.run()?;
+    Ok(rec.stats)
 }
 
 /// Outcome of one cavity attempt.
@@ -249,6 +273,8 @@ pub(crate) struct Recovery<'a> {
     use_front: bool,
     /// Tets the advancing fronts may still cut, over all their attempts, failed ones included.
     front_tets_left: usize,
+    /// The flip searches pass a stall by a sequence of flips ([`Recovery::flip_sequence`]).
+    lookahead: bool,
 }
 
 impl<'a> Recovery<'a> {
@@ -263,6 +289,7 @@ impl<'a> Recovery<'a> {
             max_steiner,
             use_front: false,
             front_tets_left: FRONT_TETS_PER_TRIANGLE * cons.tris.len(),
+            lookahead: false,
         }
     }
 
@@ -448,6 +475,8 @@ impl<'a> Recovery<'a> {
     /// Greedy flip search: repeatedly applies the 2-3 flip or edge removal (n-to-2n-4, DP
     /// over the ring) that most reduces the number of tets meeting the missing disk `tris`
     /// (and its missing edges `segs`), until none is left (recovered) or no flip reduces it.
+    /// With [`Recovery::lookahead`], a stall is passed by a short sequence of flips that
+    /// together reduce it ([`Self::flip_sequence`]).
     fn recover_by_flips(&mut self, tris: &[[u32; 3]], segs: &[(u32, u32)]) -> Result<bool, TetError> {
         // the tets meeting the disk, kept current through the flips: a flip changes only the
         // tets it replaces (the search from the vertex stars at every step was 90% of the
@@ -464,60 +493,102 @@ impl<'a> Recovery<'a> {
             if cav.len() > 400 {
                 return Ok(false);
             }
-            let pts = &self.tds.points;
-            let cnt = |rows: &[[u32; 4]]| rows.iter().filter(|r| row_touched(pts, r, tris, segs)).count() as i64;
-            let mut best: Option<(i64, f64, Vec<u32>, Vec<[u32; 4]>)> = None;
-            let mut tried: FxHashSet<(u32, u32)> = FxHashSet::default();
-            for &t in &cav {
-                for f in 0..4 {
-                    if let Some((old, rows)) = self.tds.flip23_rows(t, f) {
-                        let before =
-                            old.iter().filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs)).count()
-                                as i64;
-                        let d = cnt(&rows) - before;
-                        let q = rows.iter().map(|r| self.tds.quality_ids(r)).fold(f64::INFINITY, f64::min);
-                        if d < 0 && best.as_ref().map_or(true, |b| (d, -q) < (b.0, -b.1)) {
-                            best = Some((d, q, old.to_vec(), rows.to_vec()));
-                        }
-                    }
-                }
-                let v = self.tds.tet_v[t as usize];
-                for [i, j] in EDGES {
-                    let (a, b) = (v[i], v[j]);
-                    let key = edge_key(a, b);
-                    if a == GHOST || b == GHOST || self.cons.edge_tris.contains_key(&key) || !tried.insert(key) {
-                        continue;
-                    }
-                    let mut cost = |x: u32, y: u32, z: u32| -> u32 {
-                        (row_touched(pts, &[x, y, z, b], tris, segs) as u32)
-                            + (row_touched(pts, &[x, z, y, a], tris, segs) as u32)
-                    };
-                    if let Some((old, rows, c, q)) = self.tds.edge_removal_rows(a, b, t, 10, &mut cost) {
-                        let before =
-                            old.iter().filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs)).count()
-                                as i64;
-                        let d = c as i64 - before;
-                        if d < 0 && best.as_ref().map_or(true, |bb| (d, -q) < (bb.0, -bb.1)) {
-                            best = Some((d, q, old, rows));
-                        }
-                    }
-                }
-            }
-            match best {
-                Some((_, _, old, rows)) => match self.tds.replace(&old, &rows, &self.cons.face_map)? {
+            let mut others = self.lookahead.then(Vec::new);
+            match self.best_flip(&cav, tris, segs, others.as_mut()) {
+                Some(FlipMove { old, rows, .. }) => match self.tds.replace(&old, &rows, &self.cons.face_map)? {
                     None => return Ok(false),
-                    Some(ids) => {
-                        cav.retain(|t| !old.contains(t));
-                        let tds = &*self.tds;
-                        cav.extend(ids.into_iter().filter(|&t| {
-                            !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs)
-                        }));
-                    }
+                    Some(ids) => self.update_touched(&mut cav, &old, ids, tris, segs),
                 },
-                None => return Ok(false),
+                None => {
+                    let Some(others) = others else { return Ok(false) };
+                    if !self.flip_sequence(&mut cav, others, tris, segs)? {
+                        return Ok(false);
+                    }
+                    self.stats.num_flip_sequences += 1;
+                }
             }
         }
         Ok(false)
+    }
+
+    /// The flip (a 2-3 flip of a face of a tet of `cav`, or the removal of an edge of one) that
+    /// most reduces the number of tets meeting `tris` and `segs`, ties by the quality of its
+    /// tets, then the first found. The flips that reduce nothing are pushed onto `others`.
+    fn best_flip(
+        &mut self,
+        cav: &[u32],
+        tris: &[[u32; 3]],
+        segs: &[(u32, u32)],
+        mut others: Option<&mut Vec<FlipMove>>,
+    ) -> Option<FlipMove> {
+        let pts = &self.tds.points;
+        let cnt = |rows: &[[u32; 4]]| rows.iter().filter(|r| row_touched(pts, r, tris, segs)).count() as i64;
+        let mut best: Option<FlipMove> = None;
+        let mut tried: FxHashSet<(u32, u32)> = FxHashSet::default();
+        // the rows a flip replaces, for undoing it: only the lookahead's flips need them
+        let keep_rows = others.is_some();
+        let rows_of = |old: &[u32]| -> Vec<[u32; 4]> {
+            if keep_rows {
+                old.iter().map(|&x| self.tds.tet_v[x as usize]).collect()
+            } else {
+                Vec::new()
+            }
+        };
+        let mut offer = |m: FlipMove, best: &mut Option<FlipMove>| {
+            if m.delta < 0 {
+                if best.as_ref().map_or(true, |b| (m.delta, -m.quality) < (b.delta, -b.quality)) {
+                    *best = Some(m);
+                }
+            } else if let Some(o) = others.as_mut() {
+                o.push(m);
+            }
+        };
+        for &t in cav {
+            for f in 0..4 {
+                if let Some((old, rows)) = self.tds.flip23_rows(t, f) {
+                    let before =
+                        old.iter().filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs)).count()
+                            as i64;
+                    let delta = cnt(&rows) - before;
+                    if delta >= 0 && !keep_rows {
+                        continue; // neither the best nor kept for the lookahead
+                    }
+                    let quality = rows.iter().map(|r| self.tds.quality_ids(r)).fold(f64::INFINITY, f64::min);
+                    let old_rows = rows_of(&old);
+                    offer(FlipMove { delta, quality, old: old.to_vec(), old_rows, rows: rows.to_vec() }, &mut best);
+                }
+            }
+            let v = self.tds.tet_v[t as usize];
+            for [i, j] in EDGES {
+                let (a, b) = (v[i], v[j]);
+                let key = edge_key(a, b);
+                if a == GHOST || b == GHOST || self.cons.edge_tris.contains_key(&key) || !tried.insert(key) {
+                    continue;
+                }
+                let mut cost = |x: u32, y: u32, z: u32| -> u32 {
+                    (row_touched(pts, &[x, y, z, b], tris, segs) as u32)
+                        + (row_touched(pts, &[x, z, y, a], tris, segs) as u32)
+                };
+                if let Some((old, rows, c, quality)) = self.tds.edge_removal_rows(a, b, t, 10, &mut cost) {
+                    let before =
+                        old.iter().filter(|&&x| row_touched(pts, &self.tds.tet_v[x as usize], tris, segs)).count()
+                            as i64;
+                    let old_rows = rows_of(&old);
+                    offer(FlipMove { delta: c as i64 - before, quality, old, old_rows, rows }, &mut best);
+                }
+            }
+        }
+        best
+    }
+
+    /// `cav` (the tets meeting `tris` and `segs`) after the tets `old` were replaced by `ids`.
+    fn update_touched(&self, cav: &mut Vec<u32>, old: &[u32], ids: Vec<u32>, tris: &[[u32; 3]], segs: &[(u32, u32)]) {
+        cav.retain(|t| !old.contains(t));
+        let tds = &*self.tds;
+        cav.extend(
+            ids.into_iter()
+                .filter(|&t| !tds.is_ghost(t) && row_touched(&tds.points, &tds.tet_v[t as usize], tris, segs)),
+        );
     }
 
     /// Tets (finite, live) whose interior meets one of the triangles `tris` or one of the
