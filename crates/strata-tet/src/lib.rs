@@ -29,8 +29,10 @@
 //!    minimizes the tets still meeting the missing triangles), then by re-tetrahedralizing
 //!    the cavity of the missing disk as cones from a vertex or from one new **interior**
 //!    Steiner point per side (the ball re-triangulation of George–Borouchaki–Saltel 2003,
-//!    applied directly, so no Steiner point ever lies on the boundary). Failure names the
-//!    triangle ([`TetError::UnrecoverableFace`]).
+//!    applied directly, so no Steiner point ever lies on the boundary). When a triangle is
+//!    left missing, the recovery is made once more on the same Delaunay tetrahedralization
+//!    with the flip searches passing their stalls by short sequences of flips. Failure names
+//!    the triangle ([`TetError::UnrecoverableFace`]).
 //! 4. [`regions`]: flood fill across unconstrained faces; inside/outside read from the
 //!    orientation of the constraint triangles; contradictions (intersecting or mis-oriented
 //!    shells) are reported ([`TetError::InconsistentRegion`]).
@@ -323,6 +325,13 @@ pub struct TetOutput {
     pub faces_by_front: usize,
     /// Boundary edges recovered by the flips of the edge phase.
     pub edges_by_flips: usize,
+    /// The boundary recovery was made a second time, on the same Delaunay tetrahedralization,
+    /// with its flip searches passing their stalls by sequences of flips, after the first
+    /// recovery left a triangle missing.
+    pub recovery_restarted: bool,
+    /// Flip sequences those searches made (each a few flips that together reduce the tets
+    /// meeting a missing triangle or edge when no single flip does).
+    pub flip_sequences: usize,
     /// Interior Steiner points boundary recovery added, including those that fell in a hole or
     /// outside and are not in the output ([`TetOutput::steiner_interior`] counts those kept).
     pub steiner_recovery_added: usize,
@@ -427,10 +436,20 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
     let t = Instant::now();
     params.progress.report("fill: recovery", 0, 0);
     let max_steiner = params.max_steiner.unwrap_or(surface.tris.len() / 10 + 100);
-    let stats = {
-        let mut rec = recover::Recovery::new(&mut tds, &cons, max_steiner);
-        rec.run()?;
-        rec.stats
+    let stats = match recover::recover_boundary(&mut tds, &cons, max_steiner, false) {
+        // the flips' lookahead from the first pass, on the same Delaunay tetrahedralization
+        // made again: the greedy flips stall on needle strips folded back and forth between
+        // other parts of the surface a layer height away, and the cavities they leave have
+        // faces on which no vertex makes a free tet; sequences of flips recover most of those
+        // strips before any cavity is made. Only a failed recovery pays for it.
+        Err(TetError::UnrecoverableFace { .. }) => {
+            (tds, ins) = delaunay::delaunay_with_stats(&pts)?;
+            tds.rebuild_vertex_tet();
+            let mut stats = recover::recover_boundary(&mut tds, &cons, max_steiner, true)?;
+            stats.lookahead_restart = true;
+            stats
+        }
+        other => other?,
     };
     tm.recover = t.elapsed().as_secs_f64();
 
@@ -540,6 +559,8 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         faces_by_apex_cavity: stats.num_by_apex_cavity,
         faces_by_front: stats.num_by_front,
         edges_by_flips: stats.num_edges_by_flips,
+        recovery_restarted: stats.lookahead_restart,
+        flip_sequences: stats.num_flip_sequences,
         steiner_recovery_added: stats.num_steiner_interior,
         min_dihedral_deg: dmin,
         max_dihedral_deg: dmax,
