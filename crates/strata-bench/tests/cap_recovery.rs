@@ -3,25 +3,32 @@
 //! of the disk's radius cones their cavities. The apexes at heights of the order of a needle
 //! strip's width (down to 1e-4 of its length) and the advancing-front fill of `strata_tet`'s
 //! recovery take them: the strips of the long fan-tessellated cylinder and cone and of the
-//! decimated wings, and the disks bent around the sharp wing's trailing edge. Each fill (boundary recovery only, as the corpus runs it) must
-//! succeed with no boundary Steiner point, keep the surface points, make every tet positive by
-//! exact `orient3d`, and have every domain triangle as a face of exactly one tet, on the side
-//! its normal points to.
+//! decimated wings, and the disks bent around the sharp wing's trailing edge. The needle strips
+//! folded back and forth between other parts of the cap a first-layer height away, whose
+//! cavities have faces no vertex makes a free tet on, are recovered by the recovery made again
+//! with flip sequences (`strata_tet::TetOutput::recovery_restarted`). Each fill (boundary
+//! recovery only, as the corpus runs it) must succeed with no boundary Steiner point, keep the
+//! surface points, make every tet positive by exact `orient3d`, and have every domain triangle
+//! as a face of exactly one tet, on the side its normal points to.
 use std::collections::HashMap;
 use strata_bench::corpus::{bodies, body_size, domain};
 use strata_bench::corpus_run::{cap_domain, cap_fill_params, layer_params, prepare};
 use strata_predicates::{orient3d, Sign};
 
 /// (body, first height / body size, layers) of caps the apex cavities at radius heights do not
-/// recover. Not recovered yet, and so not listed: `fan_cylinder_n256_r0.1_l12` at 1e-3 and
-/// 1e-2 × size with 35 layers ("boundary triangle 10 cannot be recovered", about 40 s each).
-const CASES: [(&str, f64, u32); 5] = [
+/// recover. Not recovered yet, and so not listed: `fan_cylinder_n256_r0.1_l12` at 1e-2 × size
+/// with 35 layers (a boundary triangle cannot be recovered, about 60 s with both recoveries).
+const CASES: [(&str, f64, u32); 8] = [
     ("fan_cylinder_n256_r0.1_l12", 1e-5, 20),
     ("decimated_wing_sharp_n28_m5_g8e-6_k4", 1e-3, 5),
     // needle strips, by the apexes at strip-width heights
     ("fan_cone_um", 1e-5, 20),
     ("decimated_wing_sharp_n28_m5_g8e-6_k4", 1e-2, 35),
     ("decimated_wing_blunt_n32_m7_g1e-5_k3", 1e-2, 35),
+    // needle strips folded back and forth, by the recovery with flip sequences
+    ("fan_cylinder_n256_r0.1_l12", 1e-3, 20),
+    ("decimated_wing_blunt_n32_m7_g1e-5_k3", 1e-3, 20),
+    ("fan_cylinder_n256_r0.1_l12", 1e-3, 35),
 ];
 
 #[test]
@@ -71,10 +78,13 @@ fn bent_and_needle_disks_of_first_caps_are_recovered() {
             assert!(front == 1 && back == 0, "{name}: triangle {i} {f:?} is not a face of one tet ({n:?})");
         }
         println!(
-            "{name} h0={factor:e}·size n={layers}: {} tets, {} interior Steiner, {} faces by front",
+            "{name} h0={factor:e}·size n={layers}: {} tets, {} interior Steiner, {} faces by front, \
+             restarted {}, {} flip sequences",
             m.tets.len(),
             out.steiner_interior,
-            out.faces_by_front
+            out.faces_by_front,
+            out.recovery_restarted,
+            out.flip_sequences
         );
     }
     assert!(failed.is_empty(), "not recovered:\n{}", failed.join("\n"));

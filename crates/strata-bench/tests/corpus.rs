@@ -6,12 +6,11 @@
 //! Requirements, with every failing case listed: on every case, the pipeline returns a mesh
 //! whose check is valid (valid cells, conforming, closed boundary), with no inverted cell and no
 //! boundary Steiner point; the fill of the first cap (no retry) recovers every boundary triangle
-//! with no boundary Steiner point and passes its own full verification, on every case but those
-//! in [`CAP_NOT_RECOVERED`] (printed, not asserted: needle strips folded back and forth, which
-//! neither the apexes nor the advancing front fill; the pipeline's layer retry meshes them). The caps
+//! with no boundary Steiner point and passes its own full verification, on every case. The caps
 //! whose missing disks bend around a convex edge (a decimated sharp wing's trailing edge), where
-//! no apex sees a whole sheet of the cavity, are recovered by the advancing-front fill
-//! (`tests/cap_recovery.rs`).
+//! no apex sees a whole sheet of the cavity, are recovered by the advancing-front fill, and those
+//! whose needle strips fold back and forth between other parts of the cap a layer height away by
+//! the recovery made again with flip sequences (`tests/cap_recovery.rs`).
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -23,10 +22,6 @@ const CI_HEIGHTS: [f64; 2] = [1e-4, 1e-3];
 
 /// Layer count of the CI cases.
 const CI_LAYERS: u32 = 20;
-
-/// First caps not recovered yet, as (body, first height / body size) (see the module doc).
-const CAP_NOT_RECOVERED: [(&str, f64); 2] =
-    [("fan_cylinder_n256_r0.1_l12", 1e-3), ("decimated_wing_blunt_n32_m7_g1e-5_k3", 1e-3)];
 
 /// Cases taking longer than this (wall seconds) are named on stderr as they finish.
 const SLOW_CASE_S: f64 = 5.0;
@@ -79,8 +74,6 @@ fn corpus_every_case_meshes_and_every_first_cap_fills() {
                 }
                 if f.passes() {
                     row[2] += 1;
-                } else if CAP_NOT_RECOVERED.contains(&(bodies[c.body].name.as_str(), c.height_factor)) {
-                    println!("first-cap not recovered (known): {}: {}", name(c), f.fault());
                 } else {
                     cap_fail.push(format!("{}: {}", name(c), f.fault()));
                 }
