@@ -41,6 +41,7 @@
 #![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod cgns;
+mod chunks;
 mod common;
 pub mod error;
 mod fmt;

@@ -18,9 +18,10 @@ use std::io::Write;
 
 use strata_mesh::{VertexId, VolumeMesh};
 
+use crate::chunks::write_rows;
 use crate::common::{NodeMap, Raw};
 use crate::error::{Ctx, IoError, Location};
-use crate::fmt::Num;
+use crate::fmt::{push_point, push_spaced, push_u64, Num};
 use crate::lex::{lossy, Bin, Cursor};
 use crate::ordering::{from_file, to_file, GMSH_HEX, GMSH_PRISM, GMSH_PYRAMID, GMSH_TET};
 use crate::MshVersion;
@@ -542,7 +543,8 @@ fn runs(patch: &[strata_mesh::PatchId]) -> Vec<(usize, usize, usize)> {
     out
 }
 
-/// Writes a mesh as Gmsh MSH (ASCII) of the given version.
+/// Writes a mesh as Gmsh MSH (ASCII) of the given version. The node and element lines are
+/// formatted in parallel ([`crate::chunks`]); the bytes do not depend on the thread count.
 pub fn write_msh<W: Write>(w: &mut W, m: &VolumeMesh, version: MshVersion) -> std::io::Result<()> {
     match version {
         MshVersion::V41 => write_msh41(w, m),
@@ -625,12 +627,16 @@ fn write_msh41<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
     writeln!(w, "$Nodes\n{} {} {} {}", (npts > 0) as usize, npts, npts.min(1), npts)?;
     if npts > 0 {
         writeln!(w, "{edim} {etag} 0 {npts}")?;
-        for i in 1..=npts {
-            writeln!(w, "{i}")?;
-        }
-        for p in &m.points {
-            writeln!(w, "{} {} {}", n.f(p[0]), n.f(p[1]), n.f(p[2]))?;
-        }
+        write_rows(w, npts, |b, i| {
+            push_u64(b, i as u64 + 1);
+            b.push(b'\n');
+            Ok(())
+        })?;
+        write_rows(w, npts, |b, i| {
+            push_point(b, &m.points[i])?;
+            b.push(b'\n');
+            Ok(())
+        })?;
     }
     writeln!(w, "$EndNodes")?;
     // elements
@@ -640,91 +646,99 @@ fn write_msh41<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
     let nblocks = tri_runs.len() + quad_runs.len() + kinds.iter().filter(|&&k| k).count();
     let nelem = m.num_boundary_faces() + m.num_cells();
     writeln!(w, "$Elements\n{} {} {} {}", nblocks, nelem, nelem.min(1), nelem)?;
-    let mut tag = 1usize;
+    let mut tag = 1;
     for &(p, s, e) in &tri_runs {
         writeln!(w, "2 {} 2 {}", p + 1, e - s)?;
-        for t in &m.bnd_tris[s..e] {
-            writeln!(w, "{} {} {} {}", tag, t[0].0 + 1, t[1].0 + 1, t[2].0 + 1)?;
-            tag += 1;
-        }
+        tag = elements41(w, &m.bnd_tris[s..e], &[0, 1, 2], tag)?;
     }
     for &(p, s, e) in &quad_runs {
         writeln!(w, "2 {} 3 {}", p + 1, e - s)?;
-        for q in &m.bnd_quads[s..e] {
-            writeln!(w, "{} {} {} {} {}", tag, q[0].0 + 1, q[1].0 + 1, q[2].0 + 1, q[3].0 + 1)?;
-            tag += 1;
-        }
+        tag = elements41(w, &m.bnd_quads[s..e], &[0, 1, 2, 3], tag)?;
     }
-    fn block<W: Write, const N: usize>(
-        w: &mut W,
-        et: u32,
-        cells: &[[VertexId; N]],
-        perm: &[usize; N],
-        tag: &mut usize,
-    ) -> std::io::Result<()> {
-        if cells.is_empty() {
-            return Ok(());
-        }
-        writeln!(w, "3 1 {} {}", et, cells.len())?;
-        for c in cells {
-            write!(w, "{}", tag)?;
-            for v in to_file(c, perm) {
-                write!(w, " {}", v.0 + 1)?;
-            }
-            writeln!(w)?;
-            *tag += 1;
-        }
-        Ok(())
-    }
-    block(w, 4, &m.tets, &GMSH_TET, &mut tag)?;
-    block(w, 7, &m.pyramids, &GMSH_PYRAMID, &mut tag)?;
-    block(w, 6, &m.prisms, &GMSH_PRISM, &mut tag)?;
-    block(w, 5, &m.hexes, &GMSH_HEX, &mut tag)?;
+    tag = block41(w, 4, &m.tets, &GMSH_TET, tag)?;
+    tag = block41(w, 7, &m.pyramids, &GMSH_PYRAMID, tag)?;
+    tag = block41(w, 6, &m.prisms, &GMSH_PRISM, tag)?;
+    block41(w, 5, &m.hexes, &GMSH_HEX, tag)?;
     writeln!(w, "$EndElements")
 }
 
+/// One MSH 4.1 volume element block (entity 1) of type `et`, nothing when `cells` is empty;
+/// returns the next element tag.
+fn block41<W: Write, const N: usize>(
+    w: &mut W,
+    et: u32,
+    cells: &[[VertexId; N]],
+    perm: &[usize; N],
+    first: usize,
+) -> std::io::Result<usize> {
+    if cells.is_empty() {
+        return Ok(first);
+    }
+    writeln!(w, "3 1 {} {}", et, cells.len())?;
+    elements41(w, cells, perm, first)
+}
+
+/// MSH 4.1 element lines `tag n1 n2 ...` (1-based nodes in the file order `perm`), tags from
+/// `first`; returns the next tag.
+fn elements41<W: Write, const N: usize>(
+    w: &mut W,
+    cells: &[[VertexId; N]],
+    perm: &[usize; N],
+    first: usize,
+) -> std::io::Result<usize> {
+    write_rows(w, cells.len(), |b, i| {
+        push_u64(b, (first + i) as u64);
+        push_spaced(b, to_file(&cells[i], perm).iter().map(|v| v.0 as u64 + 1));
+        b.push(b'\n');
+        Ok(())
+    })?;
+    Ok(first + cells.len())
+}
+
+/// MSH 2.2 element lines `tag et 2 physical elementary n1 n2 ...` (1-based nodes in the file
+/// order `perm`; `tags(i)` gives row i's physical and elementary tags), tags from `first`;
+/// returns the next tag.
+fn elements22<W: Write, const N: usize>(
+    w: &mut W,
+    et: u32,
+    cells: &[[VertexId; N]],
+    perm: &[usize; N],
+    tags: impl Fn(usize) -> [u64; 2] + Sync,
+    first: usize,
+) -> std::io::Result<usize> {
+    write_rows(w, cells.len(), |b, i| {
+        push_u64(b, (first + i) as u64);
+        push_spaced(b, [et as u64, 2]);
+        push_spaced(b, tags(i));
+        push_spaced(b, to_file(&cells[i], perm).iter().map(|v| v.0 as u64 + 1));
+        b.push(b'\n');
+        Ok(())
+    })?;
+    Ok(first + cells.len())
+}
+
 fn write_msh22<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
-    let mut n = Num::new();
     let np = m.patches.len();
     let has_vol = m.num_cells() > 0;
     writeln!(w, "$MeshFormat\n2.2 0 8\n$EndMeshFormat")?;
     physical_names(w, m, has_vol)?;
     writeln!(w, "$Nodes\n{}", m.points.len())?;
-    for (i, p) in m.points.iter().enumerate() {
-        writeln!(w, "{} {} {} {}", i + 1, n.f(p[0]), n.f(p[1]), n.f(p[2]))?;
-    }
+    write_rows(w, m.points.len(), |b, i| {
+        push_u64(b, i as u64 + 1);
+        b.push(b' ');
+        push_point(b, &m.points[i])?;
+        b.push(b'\n');
+        Ok(())
+    })?;
     writeln!(w, "$EndNodes")?;
     writeln!(w, "$Elements\n{}", m.num_boundary_faces() + m.num_cells())?;
-    let mut tag = 1usize;
-    for (t, p) in m.bnd_tris.iter().zip(&m.bnd_tri_patch) {
-        writeln!(w, "{} 2 2 {} {} {} {} {}", tag, p.0 + 1, p.0 + 1, t[0].0 + 1, t[1].0 + 1, t[2].0 + 1)?;
-        tag += 1;
-    }
-    for (q, p) in m.bnd_quads.iter().zip(&m.bnd_quad_patch) {
-        writeln!(w, "{} 3 2 {} {} {} {} {} {}", tag, p.0 + 1, p.0 + 1, q[0].0 + 1, q[1].0 + 1, q[2].0 + 1, q[3].0 + 1)?;
-        tag += 1;
-    }
-    fn cells<W: Write, const N: usize>(
-        w: &mut W,
-        et: u32,
-        cs: &[[VertexId; N]],
-        perm: &[usize; N],
-        phys: usize,
-        tag: &mut usize,
-    ) -> std::io::Result<()> {
-        for c in cs {
-            write!(w, "{} {} 2 {} 1", tag, et, phys)?;
-            for v in to_file(c, perm) {
-                write!(w, " {}", v.0 + 1)?;
-            }
-            writeln!(w)?;
-            *tag += 1;
-        }
-        Ok(())
-    }
-    cells(w, 4, &m.tets, &GMSH_TET, np + 1, &mut tag)?;
-    cells(w, 7, &m.pyramids, &GMSH_PYRAMID, np + 1, &mut tag)?;
-    cells(w, 6, &m.prisms, &GMSH_PRISM, np + 1, &mut tag)?;
-    cells(w, 5, &m.hexes, &GMSH_HEX, np + 1, &mut tag)?;
+    let (tp, qp) = (&m.bnd_tri_patch, &m.bnd_quad_patch);
+    let mut tag = elements22(w, 2, &m.bnd_tris, &[0, 1, 2], |i| [tp[i].0 as u64 + 1; 2], 1)?;
+    tag = elements22(w, 3, &m.bnd_quads, &[0, 1, 2, 3], |i| [qp[i].0 as u64 + 1; 2], tag)?;
+    let vol = |_: usize| [np as u64 + 1, 1];
+    tag = elements22(w, 4, &m.tets, &GMSH_TET, vol, tag)?;
+    tag = elements22(w, 7, &m.pyramids, &GMSH_PYRAMID, vol, tag)?;
+    tag = elements22(w, 6, &m.prisms, &GMSH_PRISM, vol, tag)?;
+    elements22(w, 5, &m.hexes, &GMSH_HEX, vol, tag)?;
     writeln!(w, "$EndElements")
 }

@@ -11,8 +11,9 @@ use std::io::Write;
 
 use strata_mesh::{PatchId, VertexId, VolumeMesh};
 
+use crate::chunks::write_rows;
 use crate::error::{Ctx, IoError, Location};
-use crate::fmt::Num;
+use crate::fmt::{push_point, push_spaced, push_u64};
 use crate::lex::{lossy, parse_f64, parse_i64, Cursor};
 use crate::ordering::{from_file, to_file, vtk_type, SU2_HEX, SU2_PRISM, SU2_PYRAMID, SU2_TET};
 use strata_mesh::cell::CellKind;
@@ -227,36 +228,47 @@ fn write_marker_kinds<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()
 
 /// Writes an SU2 mesh (ASCII, `NDIME= 3`), the patch kinds as configuration markers in
 /// comments first (`MARKER_SYM`, `MARKER_FAR`, ... with the names of the patches of each kind).
+/// The element, point and marker lines are formatted in parallel ([`crate::chunks`]); the bytes
+/// do not depend on the thread count.
 pub fn write_su2<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
-    let mut n = Num::new();
     write_marker_kinds(w, m)?;
     writeln!(w, "NDIME= 3\nNELEM= {}", m.num_cells())?;
-    let mut idx = 0usize;
-    fn cells<W: Write, const N: usize>(
-        w: &mut W,
-        t: u8,
-        cs: &[[VertexId; N]],
-        perm: &[usize; N],
-        idx: &mut usize,
-    ) -> std::io::Result<()> {
-        for c in cs {
-            write!(w, "{t}")?;
-            for v in to_file(c, perm) {
-                write!(w, " {}", v.0)?;
-            }
-            writeln!(w, " {idx}")?;
-            *idx += 1;
-        }
-        Ok(())
-    }
-    cells(w, vtk_type(CellKind::Tet), &m.tets, &SU2_TET, &mut idx)?;
-    cells(w, vtk_type(CellKind::Pyramid), &m.pyramids, &SU2_PYRAMID, &mut idx)?;
-    cells(w, vtk_type(CellKind::Prism), &m.prisms, &SU2_PRISM, &mut idx)?;
-    cells(w, vtk_type(CellKind::Hex), &m.hexes, &SU2_HEX, &mut idx)?;
+    let mut first = 0;
+    first = write_elements(w, vtk_type(CellKind::Tet), &m.tets, &SU2_TET, first)?;
+    first = write_elements(w, vtk_type(CellKind::Pyramid), &m.pyramids, &SU2_PYRAMID, first)?;
+    first = write_elements(w, vtk_type(CellKind::Prism), &m.prisms, &SU2_PRISM, first)?;
+    write_elements(w, vtk_type(CellKind::Hex), &m.hexes, &SU2_HEX, first)?;
     writeln!(w, "NPOIN= {}", m.points.len())?;
-    for (i, p) in m.points.iter().enumerate() {
-        writeln!(w, "{} {} {} {}", n.f(p[0]), n.f(p[1]), n.f(p[2]), i)?;
-    }
+    write_rows(w, m.points.len(), |b, i| {
+        push_point(b, &m.points[i])?;
+        push_spaced(b, [i as u64]);
+        b.push(b'\n');
+        Ok(())
+    })?;
+    write_markers(w, m)
+}
+
+/// Element lines `type v0 v1 ... index`, the index counting on from `first`; returns the next
+/// index.
+fn write_elements<W: Write, const N: usize>(
+    w: &mut W,
+    t: u8,
+    cells: &[[VertexId; N]],
+    perm: &[usize; N],
+    first: usize,
+) -> std::io::Result<usize> {
+    write_rows(w, cells.len(), |b, i| {
+        push_u64(b, t as u64);
+        push_spaced(b, to_file(&cells[i], perm).iter().map(|v| v.0 as u64));
+        push_spaced(b, [(first + i) as u64]);
+        b.push(b'\n');
+        Ok(())
+    })?;
+    Ok(first + cells.len())
+}
+
+/// `NMARK` and one `MARKER_TAG` block per patch: its triangles (5), then its quads (9).
+fn write_markers<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
     writeln!(w, "NMARK= {}", m.patches.len())?;
     let np = m.patches.len();
     let mut tris: Vec<Vec<usize>> = vec![Vec::new(); np];
@@ -270,14 +282,18 @@ pub fn write_su2<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
     for (pi, patch) in m.patches.iter().enumerate() {
         writeln!(w, "MARKER_TAG= {}", patch.name)?;
         writeln!(w, "MARKER_ELEMS= {}", tris[pi].len() + quads[pi].len())?;
-        for &i in &tris[pi] {
-            let t = m.bnd_tris[i];
-            writeln!(w, "5 {} {} {}", t[0].0, t[1].0, t[2].0)?;
-        }
-        for &i in &quads[pi] {
-            let q = m.bnd_quads[i];
-            writeln!(w, "9 {} {} {} {}", q[0].0, q[1].0, q[2].0, q[3].0)?;
-        }
+        write_rows(w, tris[pi].len(), |b, k| {
+            b.push(b'5');
+            push_spaced(b, m.bnd_tris[tris[pi][k]].iter().map(|v| v.0 as u64));
+            b.push(b'\n');
+            Ok(())
+        })?;
+        write_rows(w, quads[pi].len(), |b, k| {
+            b.push(b'9');
+            push_spaced(b, m.bnd_quads[quads[pi][k]].iter().map(|v| v.0 as u64));
+            b.push(b'\n');
+            Ok(())
+        })?;
     }
     Ok(())
 }

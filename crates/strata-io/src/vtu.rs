@@ -12,12 +12,16 @@
 //! Writing: points (Float64), the volume cells (tets, pyramids, prisms, hexes in that order),
 //! then optionally the boundary faces as triangles / quads; cell data `kind` (Int32: 0 tet,
 //! 1 pyramid, 2 prism, 3 hex, 4 boundary triangle, 5 boundary quad) and `patch` (Int32, -1 for
-//! volume cells); field data `patch_names`. Binary = one appended raw block (UInt64 headers).
+//! volume cells); field data `patch_names`. Binary (the default) = one appended raw block
+//! (`<AppendedData encoding="raw">`, `header_type="UInt64"`, one offset per `DataArray`), read by
+//! ParaView / VTK and meshio; its chunks are encoded in parallel, the same bytes at any thread
+//! count.
 
 use std::io::Write;
 
-use strata_mesh::{VertexId, VolumeMesh};
+use strata_mesh::{PatchId, VertexId, VolumeMesh};
 
+use crate::chunks::write_rows;
 use crate::common::Raw;
 use crate::error::{Ctx, IoError, Location};
 use crate::fmt::Num;
@@ -569,9 +573,20 @@ pub fn write_vtu_with_fields<W: Write>(
     opts: &WriteOptions,
     fields: &[PointField],
 ) -> std::io::Result<()> {
-    let c = vtk_cells(m, opts.boundary_faces);
+    let blocks = cell_blocks(m, opts.boundary_faces);
+    let ncells: usize = blocks.iter().map(|b| b.n).sum();
+    write_head(w, m, ncells)?;
+    if opts.binary {
+        write_appended_xml(w, m, &blocks, fields)?;
+        write_appended_data(w, m, &blocks, fields)
+    } else {
+        write_ascii_body(w, m, opts, fields)
+    }
+}
+
+/// The XML declaration, `<VTKFile>`, the field data `patch_names` and `<Piece>`.
+fn write_head<W: Write>(w: &mut W, m: &VolumeMesh, ncells: usize) -> std::io::Result<()> {
     let names = patch_name_bytes(m);
-    let ncells = c.types.len();
     writeln!(w, "<?xml version=\"1.0\"?>")?;
     writeln!(
         w,
@@ -587,117 +602,202 @@ pub fn write_vtu_with_fields<W: Write>(
         let s: Vec<String> = names.iter().map(|b| b.to_string()).collect();
         writeln!(w, "{}\n</DataArray>\n</FieldData>", s.join(" "))?;
     }
-    writeln!(w, "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", m.points.len(), ncells)?;
-    if opts.binary {
-        let mut sizes = vec![24 * m.points.len(), 8 * c.conn.len(), 8 * ncells, ncells, 4 * ncells, 4 * ncells];
-        sizes.extend(fields.iter().map(|_| 4 * m.points.len()));
-        let mut off = vec![0usize; sizes.len()];
-        for i in 1..sizes.len() {
-            off[i] = off[i - 1] + 8 + sizes[i - 1];
-        }
-        let da = |ty: &str, name: &str, nc: usize, o: usize| {
-            let ncs = if nc > 1 { format!(" NumberOfComponents=\"{nc}\"") } else { String::new() };
-            format!("<DataArray type=\"{ty}\" Name=\"{name}\"{ncs} format=\"appended\" offset=\"{o}\"/>")
-        };
-        writeln!(w, "<Points>\n{}\n</Points>", da("Float64", "Points", 3, off[0]))?;
-        writeln!(
-            w,
-            "<Cells>\n{}\n{}\n{}\n</Cells>",
-            da("Int64", "connectivity", 1, off[1]),
-            da("Int64", "offsets", 1, off[2]),
-            da("UInt8", "types", 1, off[3])
-        )?;
-        writeln!(
-            w,
-            "<CellData>\n{}\n{}\n</CellData>",
-            da("Int32", "kind", 1, off[4]),
-            da("Int32", "patch", 1, off[5])
-        )?;
-        if !fields.is_empty() {
-            writeln!(w, "<PointData>")?;
-            for (k, f) in fields.iter().enumerate() {
-                writeln!(w, "{}", da("Int32", f.name, 1, off[6 + k]))?;
-            }
-            writeln!(w, "</PointData>")?;
-        }
-        writeln!(w, "</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">")?;
-        w.write_all(b"_")?;
-        w.write_all(&(sizes[0] as u64).to_le_bytes())?;
-        for p in &m.points {
-            for x in p {
-                w.write_all(&x.to_le_bytes())?;
-            }
-        }
-        w.write_all(&(sizes[1] as u64).to_le_bytes())?;
-        let mut buf = Vec::with_capacity(1 << 16);
-        for chunk in c.conn.chunks(8192) {
-            buf.clear();
-            for &x in chunk {
-                buf.extend_from_slice(&(x as i64).to_le_bytes());
-            }
-            w.write_all(&buf)?;
-        }
-        w.write_all(&(sizes[2] as u64).to_le_bytes())?;
-        for chunk in c.offsets.chunks(8192) {
-            buf.clear();
-            for &x in chunk {
-                buf.extend_from_slice(&(x as i64).to_le_bytes());
-            }
-            w.write_all(&buf)?;
-        }
-        w.write_all(&(sizes[3] as u64).to_le_bytes())?;
-        w.write_all(&c.types)?;
-        for arr in [&c.kind[..], &c.patch[..]].into_iter().chain(fields.iter().map(|f| f.values)) {
-            w.write_all(&((4 * arr.len()) as u64).to_le_bytes())?;
-            for chunk in arr.chunks(8192) {
-                buf.clear();
-                for &x in chunk {
-                    buf.extend_from_slice(&x.to_le_bytes());
-                }
-                w.write_all(&buf)?;
-            }
-        }
-        writeln!(w, "\n</AppendedData>\n</VTKFile>")?;
-    } else {
-        let mut n = Num::new();
-        writeln!(
-            w,
-            "<Points>\n<DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"ascii\">"
-        )?;
-        for p in &m.points {
-            writeln!(w, "{} {} {}", n.f(p[0]), n.f(p[1]), n.f(p[2]))?;
-        }
-        writeln!(
-            w,
-            "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">"
-        )?;
-        let mut s = 0usize;
-        for &o in &c.offsets {
-            let row: Vec<String> = c.conn[s..o as usize].iter().map(|v| v.to_string()).collect();
-            writeln!(w, "{}", row.join(" "))?;
-            s = o as usize;
-        }
-        writeln!(w, "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">")?;
-        ascii_list(w, c.offsets.iter())?;
-        writeln!(w, "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">")?;
-        ascii_list(w, c.types.iter())?;
-        writeln!(w, "</DataArray>\n</Cells>\n<CellData>\n<DataArray type=\"Int32\" Name=\"kind\" format=\"ascii\">")?;
-        ascii_list(w, c.kind.iter())?;
-        writeln!(w, "</DataArray>\n<DataArray type=\"Int32\" Name=\"patch\" format=\"ascii\">")?;
-        ascii_list(w, c.patch.iter())?;
-        writeln!(w, "</DataArray>\n</CellData>")?;
-        if !fields.is_empty() {
-            writeln!(w, "<PointData>")?;
-            for f in fields {
-                writeln!(w, "<DataArray type=\"Int32\" Name=\"{}\" format=\"ascii\">", f.name)?;
-                ascii_list(w, f.values.iter())?;
-                writeln!(w, "</DataArray>")?;
-            }
-            writeln!(w, "</PointData>")?;
-        }
-        writeln!(w, "</Piece>\n</UnstructuredGrid>\n</VTKFile>")?;
+    writeln!(w, "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", m.points.len(), ncells)
+}
+
+/// One run of cells of one kind in the written order: count, vertices per cell, VTK type,
+/// `kind` code, and the patch of each (boundary faces) or none (volume cells, patch -1).
+struct CellBlock<'a> {
+    n: usize,
+    nv: usize,
+    ty: u8,
+    kind: i32,
+    patch: Option<&'a [PatchId]>,
+}
+
+/// The blocks in the written order: tets, pyramids, prisms, hexes, then (with `boundary`) the
+/// boundary triangles and quads. The same order as [`vtk_cells`].
+fn cell_blocks(m: &VolumeMesh, boundary: bool) -> Vec<CellBlock<'_>> {
+    let cell = |n: usize, nv: usize, k: CellKind, kind: i32| CellBlock { n, nv, ty: vtk_type(k), kind, patch: None };
+    let mut b = vec![
+        cell(m.tets.len(), 4, CellKind::Tet, 0),
+        cell(m.pyramids.len(), 5, CellKind::Pyramid, 1),
+        cell(m.prisms.len(), 6, CellKind::Prism, 2),
+        cell(m.hexes.len(), 8, CellKind::Hex, 3),
+    ];
+    if boundary {
+        b.push(CellBlock { n: m.bnd_tris.len(), nv: 3, ty: 5, kind: 4, patch: Some(&m.bnd_tri_patch) });
+        b.push(CellBlock { n: m.bnd_quads.len(), nv: 4, ty: 9, kind: 5, patch: Some(&m.bnd_quad_patch) });
     }
-    Ok(())
+    b
+}
+
+/// Byte sizes of the appended arrays in the written order: points, connectivity, offsets,
+/// types, kind, patch, then one per point field.
+fn appended_sizes(m: &VolumeMesh, blocks: &[CellBlock], fields: &[PointField]) -> Vec<usize> {
+    let ncells: usize = blocks.iter().map(|b| b.n).sum();
+    let nconn: usize = blocks.iter().map(|b| b.n * b.nv).sum();
+    let mut sizes = vec![24 * m.points.len(), 8 * nconn, 8 * ncells, ncells, 4 * ncells, 4 * ncells];
+    sizes.extend(fields.iter().map(|_| 4 * m.points.len()));
+    sizes
+}
+
+/// The `DataArray` elements pointing into the appended block. Each array there is a UInt64
+/// byte count followed by the raw little-endian values (VTK XML format, `header_type="UInt64"`),
+/// so an array's offset is the previous one's plus 8 plus its size.
+fn write_appended_xml<W: Write>(
+    w: &mut W,
+    m: &VolumeMesh,
+    blocks: &[CellBlock],
+    fields: &[PointField],
+) -> std::io::Result<()> {
+    let sizes = appended_sizes(m, blocks, fields);
+    let mut off = vec![0usize; sizes.len()];
+    for i in 1..sizes.len() {
+        off[i] = off[i - 1] + 8 + sizes[i - 1];
+    }
+    let da = |ty: &str, name: &str, nc: usize, o: usize| {
+        let ncs = if nc > 1 { format!(" NumberOfComponents=\"{nc}\"") } else { String::new() };
+        format!("<DataArray type=\"{ty}\" Name=\"{name}\"{ncs} format=\"appended\" offset=\"{o}\"/>")
+    };
+    writeln!(w, "<Points>\n{}\n</Points>", da("Float64", "Points", 3, off[0]))?;
+    writeln!(
+        w,
+        "<Cells>\n{}\n{}\n{}\n</Cells>",
+        da("Int64", "connectivity", 1, off[1]),
+        da("Int64", "offsets", 1, off[2]),
+        da("UInt8", "types", 1, off[3])
+    )?;
+    writeln!(w, "<CellData>\n{}\n{}\n</CellData>", da("Int32", "kind", 1, off[4]), da("Int32", "patch", 1, off[5]))?;
+    if !fields.is_empty() {
+        writeln!(w, "<PointData>")?;
+        for (k, f) in fields.iter().enumerate() {
+            writeln!(w, "{}", da("Int32", f.name, 1, off[6 + k]))?;
+        }
+        writeln!(w, "</PointData>")?;
+    }
+    writeln!(w, "</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">")
+}
+
+/// The appended block (`_`, then each array as its UInt64 byte count and its values), encoded
+/// chunk by chunk in parallel straight from the mesh arrays ([`crate::chunks`]).
+fn write_appended_data<W: Write>(
+    w: &mut W,
+    m: &VolumeMesh,
+    blocks: &[CellBlock],
+    fields: &[PointField],
+) -> std::io::Result<()> {
+    let sizes = appended_sizes(m, blocks, fields);
+    let mut size = sizes.iter().map(|&s| (s as u64).to_le_bytes());
+    let mut header = |w: &mut W| w.write_all(&size.next().unwrap_or_default());
+    w.write_all(b"_")?;
+    header(w)?;
+    write_rows(w, m.points.len(), |b, i| {
+        m.points[i].iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
+        Ok(())
+    })?;
+    header(w)?;
+    write_connectivity(w, &m.tets, &VTK_TET)?;
+    write_connectivity(w, &m.pyramids, &VTK_PYRAMID)?;
+    write_connectivity(w, &m.prisms, &VTK_WEDGE)?;
+    write_connectivity(w, &m.hexes, &VTK_HEX)?;
+    if blocks.len() > 4 {
+        write_connectivity(w, &m.bnd_tris, &[0, 1, 2])?;
+        write_connectivity(w, &m.bnd_quads, &[0, 1, 2, 3])?;
+    }
+    header(w)?;
+    let mut end = 0i64;
+    for blk in blocks {
+        let (start, nv) = (end, blk.nv as i64);
+        write_rows(w, blk.n, |b, i| {
+            b.extend_from_slice(&(start + (i as i64 + 1) * nv).to_le_bytes());
+            Ok(())
+        })?;
+        end += blk.n as i64 * nv;
+    }
+    header(w)?;
+    for blk in blocks {
+        write_rows(w, blk.n, |b, _| {
+            b.push(blk.ty);
+            Ok(())
+        })?;
+    }
+    header(w)?;
+    for blk in blocks {
+        write_rows(w, blk.n, |b, _| {
+            b.extend_from_slice(&blk.kind.to_le_bytes());
+            Ok(())
+        })?;
+    }
+    header(w)?;
+    for blk in blocks {
+        write_rows(w, blk.n, |b, i| {
+            let p = blk.patch.map_or(-1, |p| p[i].0 as i32);
+            b.extend_from_slice(&p.to_le_bytes());
+            Ok(())
+        })?;
+    }
+    for f in fields {
+        header(w)?;
+        write_rows(w, f.values.len(), |b, i| {
+            b.extend_from_slice(&f.values[i].to_le_bytes());
+            Ok(())
+        })?;
+    }
+    writeln!(w, "\n</AppendedData>\n</VTKFile>")
+}
+
+/// The connectivity of one kind of cell as Int64 values, in the VTK vertex order `perm`.
+fn write_connectivity<W: Write, const N: usize>(
+    w: &mut W,
+    cells: &[[VertexId; N]],
+    perm: &[usize; N],
+) -> std::io::Result<()> {
+    write_rows(w, cells.len(), |b, i| {
+        to_file(&cells[i], perm).iter().for_each(|v| b.extend_from_slice(&(v.0 as i64).to_le_bytes()));
+        Ok(())
+    })
+}
+
+/// Points, cells, cell data and point data as ASCII `DataArray`s, then the closing tags.
+fn write_ascii_body<W: Write>(
+    w: &mut W,
+    m: &VolumeMesh,
+    opts: &WriteOptions,
+    fields: &[PointField],
+) -> std::io::Result<()> {
+    let c = vtk_cells(m, opts.boundary_faces);
+    let mut n = Num::new();
+    writeln!(w, "<Points>\n<DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"ascii\">")?;
+    for p in &m.points {
+        writeln!(w, "{} {} {}", n.f(p[0]), n.f(p[1]), n.f(p[2]))?;
+    }
+    writeln!(w, "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">")?;
+    let mut s = 0usize;
+    for &o in &c.offsets {
+        let row: Vec<String> = c.conn[s..o as usize].iter().map(|v| v.to_string()).collect();
+        writeln!(w, "{}", row.join(" "))?;
+        s = o as usize;
+    }
+    writeln!(w, "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">")?;
+    ascii_list(w, c.offsets.iter())?;
+    writeln!(w, "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">")?;
+    ascii_list(w, c.types.iter())?;
+    writeln!(w, "</DataArray>\n</Cells>\n<CellData>\n<DataArray type=\"Int32\" Name=\"kind\" format=\"ascii\">")?;
+    ascii_list(w, c.kind.iter())?;
+    writeln!(w, "</DataArray>\n<DataArray type=\"Int32\" Name=\"patch\" format=\"ascii\">")?;
+    ascii_list(w, c.patch.iter())?;
+    writeln!(w, "</DataArray>\n</CellData>")?;
+    if !fields.is_empty() {
+        writeln!(w, "<PointData>")?;
+        for f in fields {
+            writeln!(w, "<DataArray type=\"Int32\" Name=\"{}\" format=\"ascii\">", f.name)?;
+            ascii_list(w, f.values.iter())?;
+            writeln!(w, "</DataArray>")?;
+        }
+        writeln!(w, "</PointData>")?;
+    }
+    writeln!(w, "</Piece>\n</UnstructuredGrid>\n</VTKFile>")
 }
 
 fn ascii_list<W: Write, T: std::fmt::Display>(w: &mut W, it: impl Iterator<Item = T>) -> std::io::Result<()> {

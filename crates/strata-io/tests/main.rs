@@ -12,6 +12,7 @@ mod meshio;
 mod openfoam;
 mod readers;
 mod roundtrip;
+mod threads;
 
 use std::path::PathBuf;
 

@@ -89,6 +89,31 @@ fn meshio_reads_our_files_with_positive_volumes() {
     }
 }
 
+/// Files whose sections span several parallel-formatted chunks (more points, prisms and boundary
+/// faces than one chunk holds) read back with every cell and no negative volume.
+#[test]
+fn meshio_reads_multi_chunk_files() {
+    if !meshio_available() {
+        eprintln!("SKIPPED: meshio not available");
+        return;
+    }
+    let dir = crate::scratch("meshio_chunks");
+    let m = crate::threads::multi_chunk();
+    let o = WriteOptions::default();
+    let wedges = format!("wedge={}", m.prisms.len());
+    for (file, opts, conv) in [
+        ("m41.msh", o, "gmsh"),
+        ("m22.msh", o.with_msh_version(MshVersion::V22), "gmsh"),
+        ("m.vtu", o, "gmsh"),
+        ("m.su2", o, "vtk"),
+    ] {
+        let p = dir.join(file);
+        write_volume(&p, &m, &opts).unwrap();
+        let got = run(&p, conv);
+        assert!(got.contains(&wedges) && got.ends_with("bad=0"), "{file}: {got}");
+    }
+}
+
 const GMSH_SCRIPT: &str = r#"
 import sys, gmsh
 gmsh.initialize()
