@@ -19,9 +19,10 @@ use std::path::{Path, PathBuf};
 
 use strata_mesh::{BoundaryKind, VertexId, VolumeMesh};
 
+use crate::chunks::write_rows;
 use crate::common::Raw;
 use crate::error::{Ctx, IoError, Location};
-use crate::fmt::Num;
+use crate::fmt::{push_point, push_spaced, push_u64};
 use crate::lex::Cursor;
 use crate::ordering::{from_file, to_file, UGRID_HEX, UGRID_PRISM, UGRID_PYRAMID, UGRID_TET};
 
@@ -355,9 +356,9 @@ pub fn write_ugrid_encoded<W: Write>(w: &mut W, m: &VolumeMesh, enc: UgridEncodi
     flush(&mut buf, w, true)
 }
 
-/// Writes an ASCII UGRID.
+/// Writes an ASCII UGRID. The point and element lines are formatted in parallel
+/// ([`crate::chunks`]); the bytes do not depend on the thread count.
 pub fn write_ugrid<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
-    let mut n = Num::new();
     writeln!(
         w,
         "{} {} {} {} {} {} {}",
@@ -369,30 +370,31 @@ pub fn write_ugrid<W: Write>(w: &mut W, m: &VolumeMesh) -> std::io::Result<()> {
         m.prisms.len(),
         m.hexes.len()
     )?;
-    for p in &m.points {
-        writeln!(w, "{} {} {}", n.f(p[0]), n.f(p[1]), n.f(p[2]))?;
-    }
-    fn rows<W: Write, const N: usize>(w: &mut W, rs: &[[VertexId; N]], perm: &[usize; N]) -> std::io::Result<()> {
-        for r in rs {
-            let f = to_file(r, perm);
-            for (k, v) in f.iter().enumerate() {
-                if k > 0 {
-                    w.write_all(b" ")?;
-                }
-                write!(w, "{}", v.0 + 1)?;
-            }
-            w.write_all(b"\n")?;
-        }
+    write_rows(w, m.points.len(), |b, i| {
+        push_point(b, &m.points[i])?;
+        b.push(b'\n');
         Ok(())
+    })?;
+    fn rows<W: Write, const N: usize>(w: &mut W, rs: &[[VertexId; N]], perm: &[usize; N]) -> std::io::Result<()> {
+        write_rows(w, rs.len(), |b, i| {
+            let f = to_file(&rs[i], perm);
+            push_u64(b, f[0].0 as u64 + 1);
+            push_spaced(b, f[1..].iter().map(|v| v.0 as u64 + 1));
+            b.push(b'\n');
+            Ok(())
+        })
     }
     rows(w, &m.bnd_tris, &[0, 1, 2])?;
     rows(w, &m.bnd_quads, &[0, 1, 2, 3])?;
-    for p in m.bnd_tri_patch.iter().chain(&m.bnd_quad_patch) {
-        writeln!(w, "{}", p.0 + 1)?;
-    }
+    let (tp, qp) = (&m.bnd_tri_patch, &m.bnd_quad_patch);
+    write_rows(w, tp.len() + qp.len(), |b, i| {
+        let p = if i < tp.len() { tp[i] } else { qp[i - tp.len()] };
+        push_u64(b, p.0 as u64 + 1);
+        b.push(b'\n');
+        Ok(())
+    })?;
     rows(w, &m.tets, &UGRID_TET)?;
     rows(w, &m.pyramids, &UGRID_PYRAMID)?;
     rows(w, &m.prisms, &UGRID_PRISM)?;
-    rows(w, &m.hexes, &UGRID_HEX)?;
-    Ok(())
+    rows(w, &m.hexes, &UGRID_HEX)
 }

@@ -106,6 +106,7 @@ fn meshio_reads_multi_chunk_files() {
         ("m22.msh", o.with_msh_version(MshVersion::V22), "gmsh"),
         ("m.vtu", o, "gmsh"),
         ("m.su2", o, "vtk"),
+        ("m.ugrid", o, "gmsh"),
     ] {
         let p = dir.join(file);
         write_volume(&p, &m, &opts).unwrap();

@@ -1,4 +1,4 @@
-//! The text writers format their rows in parallel chunks: the bytes are the same on a 1-thread
+//! The writers format their rows in parallel chunks: the bytes are the same on a 1-thread
 //! and a 2-thread rayon pool, and the same as the row-by-row writers wrote them (FNV-1a hashes
 //! of that output, recorded here).
 
@@ -40,6 +40,7 @@ fn text_writers_give_the_same_bytes_at_any_thread_count() {
         ("msh22", Format::Msh, o.with_msh_version(MshVersion::V22), [0x86f428ded1085c51, 0x2e197e0e417475fa]),
         ("vtu", Format::Vtu, o, [0xccb54c7573fe7b61, 0x571ba445befeb8ad]),
         ("vtu_ascii", Format::Vtu, o.with_binary(false), [0x34d99d4ae61d3774, 0xb7857bf8dc0de825]),
+        ("ugrid", Format::Ugrid, o, [0xece7e199d3f754c6, 0x73ad47daad80f62e]),
     ];
     for (k, (mesh_name, m)) in [("hybrid", crate::hybrid()), ("multi_chunk", multi_chunk())].iter().enumerate() {
         for (name, format, opts, want) in &cases {
