@@ -61,7 +61,7 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 pub use error::{IoError, Location};
-use strata_mesh::{SurfaceMesh, VolumeMesh};
+use strata_mesh::{SurfaceMesh, VertexId, VolumeMesh};
 
 /// The content of a mesh file.
 #[derive(Clone, Debug, PartialEq)]
@@ -285,23 +285,26 @@ impl WriteOptions {
     }
 }
 
+/// The first vertex of `rows` that is not below `n`.
+fn first_out_of_range<const N: usize>(rows: &[[VertexId; N]], n: usize) -> Option<VertexId> {
+    // a branch-free maximum per row first: the whole scan vectorises, and the search for the
+    // culprit runs only when there is one
+    let bad = |r: &[VertexId; N]| r.iter().fold(0u32, |a, v| a.max(v.0)) as usize >= n;
+    rows.iter().find(|r| bad(r)).and_then(|r| r.iter().copied().find(|v| v.idx() >= n))
+}
+
 /// Checks that every index is in range before writing.
 pub(crate) fn validate(file: &str, m: &VolumeMesh) -> Result<(), IoError> {
     let n = m.points.len();
     let bad = |msg: String| Err(IoError::Mesh { file: file.to_string(), msg });
-    let cells = m
-        .tets
-        .iter()
-        .flatten()
-        .chain(m.pyramids.iter().flatten())
-        .chain(m.prisms.iter().flatten())
-        .chain(m.hexes.iter().flatten())
-        .chain(m.bnd_tris.iter().flatten())
-        .chain(m.bnd_quads.iter().flatten());
-    for v in cells {
-        if v.idx() >= n {
-            return bad(format!("vertex {v} out of range ({n} points)"));
-        }
+    let out = first_out_of_range(&m.tets, n)
+        .or_else(|| first_out_of_range(&m.pyramids, n))
+        .or_else(|| first_out_of_range(&m.prisms, n))
+        .or_else(|| first_out_of_range(&m.hexes, n))
+        .or_else(|| first_out_of_range(&m.bnd_tris, n))
+        .or_else(|| first_out_of_range(&m.bnd_quads, n));
+    if let Some(v) = out {
+        return bad(format!("vertex {v} out of range ({n} points)"));
     }
     if m.bnd_tri_patch.len() != m.bnd_tris.len() || m.bnd_quad_patch.len() != m.bnd_quads.len() {
         return bad("boundary patch arrays do not match the face arrays".into());

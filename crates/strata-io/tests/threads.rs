@@ -51,3 +51,27 @@ fn text_writers_give_the_same_bytes_at_any_thread_count() {
         }
     }
 }
+
+/// A vertex out of range in any cell or face array is refused before anything is written,
+/// and the message names the first one.
+#[test]
+fn out_of_range_vertices_are_refused_by_name() {
+    let base = crate::hybrid();
+    let np = base.points.len() as u32;
+    type Spoil = fn(&mut VolumeMesh, u32);
+    let cases: [(&str, Spoil); 4] = [
+        ("tet", |m, v| m.tets[1][3].0 = v),
+        ("prism", |m, v| m.prisms[0][4].0 = v),
+        ("hex", |m, v| m.hexes[0][7].0 = v),
+        ("quad", |m, v| m.bnd_quads[0][2].0 = v),
+    ];
+    for (what, spoil) in cases {
+        let mut m = base.clone();
+        spoil(&mut m, np + 7);
+        let mut out = Vec::new();
+        let e = write_volume_to("bad.su2", &mut out, Format::Su2, &m, &WriteOptions::default()).unwrap_err();
+        let want = format!("vertex {} out of range ({np} points)", np + 7);
+        assert!(e.to_string().contains(&want) && e.to_string().contains("bad.su2"), "{what}: {e}");
+        assert!(out.is_empty(), "{what}: bytes written before the check");
+    }
+}
