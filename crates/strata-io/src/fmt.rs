@@ -39,18 +39,36 @@ pub(crate) fn push_f64(b: &mut Vec<u8>, x: f64) -> std::io::Result<()> {
     write!(b, "{}", F(x))
 }
 
+/// `"00" "01" ... "99"`: two digits per division by 100.
+const PAIRS: [u8; 200] = {
+    let mut t = [0u8; 200];
+    let mut i = 0;
+    while i < 100 {
+        t[2 * i] = b'0' + (i / 10) as u8;
+        t[2 * i + 1] = b'0' + (i % 10) as u8;
+        i += 1;
+    }
+    t
+};
+
 /// Appends the decimal digits of `x`, the same bytes as `{}` formatting.
 #[inline]
 pub(crate) fn push_u64(b: &mut Vec<u8>, mut x: u64) {
     let mut d = [0u8; 20];
     let mut i = d.len();
-    loop {
+    while x >= 100 {
+        let r = 2 * (x % 100) as usize;
+        x /= 100;
+        i -= 2;
+        d[i..i + 2].copy_from_slice(&PAIRS[r..r + 2]);
+    }
+    if x >= 10 {
+        let r = 2 * x as usize;
+        i -= 2;
+        d[i..i + 2].copy_from_slice(&PAIRS[r..r + 2]);
+    } else {
         i -= 1;
-        d[i] = b'0' + (x % 10) as u8;
-        x /= 10;
-        if x == 0 {
-            break;
-        }
+        d[i] = b'0' + x as u8;
     }
     b.extend_from_slice(&d[i..]);
 }
@@ -87,7 +105,8 @@ mod tests {
 
     #[test]
     fn integers_as_display_writes_them() {
-        for x in [0, 1, 9, 10, 99, 100, 4096, 1 << 31, u32::MAX as u64, u64::MAX] {
+        let edges = (0..20).flat_map(|k| [10u64.pow(k) - 1, 10u64.pow(k), 10u64.pow(k) + 1]);
+        for x in [0, 1, 9, 10, 99, 100, 4096, 1 << 31, u32::MAX as u64, u64::MAX].into_iter().chain(edges) {
             let mut b = Vec::new();
             push_u64(&mut b, x);
             assert_eq!(b, x.to_string().as_bytes());
