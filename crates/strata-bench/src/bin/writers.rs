@@ -80,16 +80,9 @@ fn synthetic(n: usize) -> VolumeMesh {
     for k in 0..n {
         for j in 0..n {
             for i in 0..n {
-                let c = [
-                    id(i, j, k),
-                    id(i + 1, j, k),
-                    id(i + 1, j + 1, k),
-                    id(i, j + 1, k),
-                    id(i, j, k + 1),
-                    id(i + 1, j, k + 1),
-                    id(i + 1, j + 1, k + 1),
-                    id(i, j + 1, k + 1),
-                ];
+                // corners 0-1-2-3 counter-clockwise at level k, 4-7 above them
+                let c: [VertexId; 8] =
+                    std::array::from_fn(|q| id(i + (((q + 1) >> 1) & 1), j + ((q >> 1) & 1), k + (q >> 2)));
                 if k < layers {
                     // bottom triangles (0,1,2) and (0,2,3): the diagonal of the Kuhn split below
                     m.prisms.push([c[0], c[1], c[2], c[4], c[5], c[6]]);
