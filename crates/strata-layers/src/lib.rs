@@ -313,9 +313,16 @@ pub fn generate_layers_with_limits(
         } else {
             None
         };
+        if let Some(fr) = fan_run.as_mut() {
+            fr.final_run = retries == fans::MAX_FAN_RETRIES;
+        }
         let gap_limited =
             march::march(&mut front, &mut mesh, &rp, &mut checker, &mut timings, limits, fan_run.as_mut(), &mut slip);
-        let implicated = fan_run.as_ref().map(|fr| fr.implicated(&front, rp.num_layers)).unwrap_or_default();
+        let implicated = fan_run
+            .as_ref()
+            .filter(|fr| !fr.final_run)
+            .map(|fr| fr.implicated(&front, rp.num_layers))
+            .unwrap_or_default();
         match &initial {
             Some((front0, mesh0)) if !implicated.is_empty() => {
                 for v in implicated {

@@ -132,12 +132,14 @@
 //! * after the march, a node that stopped for a reason of its own on a fanned vertex, or next
 //!   to one ([`FanRun::implicated`]), names those vertices; the layer loop then runs again
 //!   from the start without them ([`crate::generate_layers`]), at most [`MAX_FAN_RETRIES`]
-//!   times, and once more without any fan after that. The layer loop ends a run as soon as a
-//!   seed touches a fan ([`FanRun::seeded`]), so the runs made again cost the layers up to
-//!   that seed;
-//! * a run without seeds at fans is kept only when its full-layer share (fan columns counted
-//!   as nodes, [`full_fraction`]) is at least that of a run without any fan, which is made
-//!   for the comparison.
+//!   times. The layer loop ends a run as soon as a seed touches a fan ([`FanRun::seeded`]),
+//!   so the runs made again cost the layers up to that seed; the last one
+//!   ([`FanRun::final_run`]) marches to the end with the fans it has, seeds or not (fans
+//!   taken out one after the other open new ridge ends, whose closing columns may seed in
+//!   their turn: on the A319's fin the exclusions would creep down the trailing edge);
+//! * a run with fans (without seeds at them, or the last one) is kept only when its
+//!   full-layer share (fan columns counted as nodes, [`full_fraction`]) is at least that of a
+//!   run without any fan, which is made for the comparison.
 //!
 //! # Transition
 //!
@@ -257,7 +259,7 @@ pub struct FanStats {
     /// The same for corners (three or more ridge edges).
     pub corner_layers: (usize, u32, f64),
     /// Runs of the layer loop made again without the fans their seeds touched (*Fallback*);
-    /// above [`MAX_FAN_RETRIES`] the last run had no fan.
+    /// above [`MAX_FAN_RETRIES`] the run without fans was kept.
     pub retries: u32,
 }
 
@@ -301,6 +303,9 @@ pub struct FanRun<'a> {
     built_vertices: usize,
     built_corners: usize,
     built_strips: usize,
+    /// The last run with fans (*Fallback*): it marches to the end whatever its seeds, and
+    /// goes to the comparison with the run without any fan.
+    pub(crate) final_run: bool,
 }
 
 fn tri_normal(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
@@ -422,6 +427,7 @@ impl<'a> FanRun<'a> {
             surface,
             walls,
             proximity: t.proximity_factor,
+            final_run: false,
             front0: split.front0,
             fan_nodes: split.fan_nodes,
             rows: split.rows,
@@ -945,7 +951,7 @@ impl<'a> FanRun<'a> {
     /// After a layer: whether a seed touches a fan ([`FanRun::implicated`] not empty); the
     /// layer loop then ends early, since the run is made again.
     pub fn seeded(&self, front: &Front, num_layers: u32) -> bool {
-        !self.implicated(front, num_layers).is_empty()
+        !self.final_run && !self.implicated(front, num_layers).is_empty()
     }
 
     /// The fan part of the report, after the march (`columns` of the final front's nodes).
