@@ -86,6 +86,10 @@ pub struct LayerTuning {
     pub warm_start_deg: f64,
     /// Largest angle (deg) between a smoothed direction and a manifold normal (a direction that
     /// starts more tilted may stay so); bounds the drift of unanchored Laplacian smoothing.
+    /// 70° by default: the columns next to a concave edge must fan out from the edge's own,
+    /// which is tilted by half the edge's turn from either face (56° at the 67° wing–fuselage
+    /// junction of an airliner), so the bound has to lie above that (the layers matrix
+    /// in `crates/strata-bench/README.md` compares 50° and 70°).
     pub smoothing_max_angle_deg: f64,
     /// Jacobi iterations of the log-α distance smoothing.
     pub distance_smoothing_iters: u32,
@@ -154,7 +158,7 @@ impl Default for LayerTuning {
             direction_smoothing_weight: 0.5,
             direction_smoothing_exponent: 2.0,
             warm_start_deg: 0.0,
-            smoothing_max_angle_deg: 50.0,
+            smoothing_max_angle_deg: 70.0,
             distance_smoothing_iters: 3,
             transition_stops: false,
             quality_stop: 0.1,
