@@ -719,14 +719,10 @@ fn floor_and_slack(m0: f64, sin_margin: f64, sin_cap: f64) -> (f64, f64) {
 /// `s − r` (the fan at concave and convex features, which the layers carry along) moves
 /// less still, so the carried direction is close to what a full smoothing of this layer
 /// would give. Where it is not (a rejected carry, a neighbour stopped or changed class
-/// since), the repair iterations smooth it against its neighbours. Measured on A319 fine
-/// (period 3, 2 repair iterations, each reused layer against a full smoothing of it): median
-/// 0.34–0.49°, 90th percentile 1.5–1.8°, 99th 3.2–6.2°, where the fresh directions are at
-/// 2.9–3.3°, 12.5–15.9° and 44–45°; on ONERA M6 fine a 90th percentile of 0.50–0.70° and a
-/// 99th of 2.1–3.6°. No carried direction is less visible than a smoothed one may be, and the
-/// element and intersection checks of the layer run on it as on any other. The carried change
-/// never feeds the next one (each comes from the last full smoothing), so the smoothing does
-/// not accumulate over the layers. The quality study is in the stop 13 closing note.
+/// since), the repair iterations smooth it against its neighbours. No carried direction is
+/// less visible than a smoothed one may be, and the element and intersection checks of the
+/// layer run on it as on any other. The carried change never feeds the next one (each comes
+/// from the last full smoothing), so the smoothing does not accumulate over the layers.
 pub fn reuse_smoothing(
     front: &mut Front,
     geo: &FrontGeometry,
