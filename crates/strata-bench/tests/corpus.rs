@@ -29,12 +29,8 @@ const CI_LAYERS: u32 = 20;
 /// smoothing's tilt bound (`LayerTuning::smoothing_max_angle_deg`); at 1e-4 × size both are
 /// at 50°, 60° and 75°, one at 55°, neither at 65° and 70° (the default): the recovery of
 /// such needle cones is not robust yet.
-const CAP_NOT_RECOVERED: [(&str, f64); 4] = [
-    ("fan_cone_n256_r0.2_h8", 1e-4),
-    ("fan_cone_n256_r0.2_h8", 1e-3),
-    ("fan_cone_n384_r0.15_h10", 1e-4),
-    ("fan_cone_n384_r0.15_h10", 1e-3),
-];
+const CAP_NOT_RECOVERED: [(&str, f64); 3] =
+    [("fan_cone_n256_r0.2_h8", 1e-4), ("fan_cone_n384_r0.15_h10", 1e-4), ("fan_cone_n384_r0.15_h10", 1e-3)];
 
 /// Cases taking longer than this (wall seconds) are named on stderr as they finish.
 const SLOW_CASE_S: f64 = 5.0;

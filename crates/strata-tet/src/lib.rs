@@ -442,10 +442,14 @@ pub fn tetrahedralize_surface(surface: &SurfaceMesh, params: &TetParams) -> Resu
         // other parts of the surface a layer height away, and the cavities they leave have
         // faces on which no vertex makes a free tet; sequences of flips recover most of those
         // strips before any cavity is made. Only a failed recovery pays for it.
-        Err(TetError::UnrecoverableFace { .. }) => {
+        // Any failure of the second recovery reports the first one's missing face (a flip
+        // sequence whose undo fails is an internal error of the second recovery alone, on its
+        // own tetrahedralization): the callers' remedies (the pipeline's layer retry) start
+        // from that face.
+        Err(first @ TetError::UnrecoverableFace { .. }) => {
             (tds, ins) = delaunay::delaunay_with_stats(&pts)?;
             tds.rebuild_vertex_tet();
-            let mut stats = recover::recover_boundary(&mut tds, &cons, max_steiner, true)?;
+            let mut stats = recover::recover_boundary(&mut tds, &cons, max_steiner, true).map_err(|_| first)?;
             stats.lookahead_restart = true;
             stats
         }
