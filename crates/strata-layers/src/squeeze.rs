@@ -11,9 +11,9 @@
 //! untouched: a squeezed node keeps its layer count, with a thinner stack.
 //!
 //! Where it matters: fronts that meet over a narrow concave feature of the wall, where the
-//! gap rule's rays along the marching directions see no opposite wall (a step a few
-//! millimetres high facing the flow on an airliner's nose, the concave junction of a wing and
-//! a fuselage once the stack is as thick as the wall's triangles). Without it the first
+//! gap rule's rays along the marching directions see no opposite wall (the concave edge of a
+//! facet a few millimetres wide on an airliner's nose, the concave junction of a wing and a
+//! fuselage once the stack is as thick as the wall's triangles). Without it the first
 //! collision stops its node and criterion 4 stops every node within `n_l` rings of it.
 //!
 //! Nodes on slip planes (whose images are snapped into their plane) are not squeezed.
