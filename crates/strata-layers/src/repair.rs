@@ -34,33 +34,80 @@ use crate::classify::FrontGeometry;
 use crate::front::{Front, StopReason};
 use crate::transition::{check_face_with_bottom, corner_relative_rhos, lateral, Lateral};
 
+/// Per node, a count kept for one layer of the layer loop (the repairs and the squeezes tried
+/// at it), cleared at the next layer in time proportional to the nodes counted.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LayerCounts {
+    count: Vec<u8>,
+    touched: Vec<u32>,
+}
+
+impl LayerCounts {
+    /// Counts for `nn` nodes, all 0.
+    pub(crate) fn new(nn: usize) -> Self {
+        Self { count: vec![0; nn], touched: Vec::new() }
+    }
+
+    /// Follows a front grown to `nn` nodes (the new nodes at 0).
+    pub(crate) fn resize(&mut self, nn: usize) {
+        self.count.resize(nn, 0);
+    }
+
+    /// Sets every count back to 0 at the start of a layer.
+    pub(crate) fn new_layer(&mut self) {
+        for &i in &self.touched {
+            self.count[i as usize] = 0;
+        }
+        self.touched.clear();
+    }
+
+    /// Node `i`'s count in this layer.
+    #[inline]
+    pub(crate) fn get(&self, i: usize) -> u8 {
+        self.count[i]
+    }
+
+    /// Adds one to node `i`'s count.
+    pub(crate) fn bump(&mut self, i: usize) {
+        if self.count[i] == 0 {
+            self.touched.push(i as u32);
+        }
+        self.count[i] = self.count[i].saturating_add(1);
+    }
+}
+
+/// After node `j`'s image `img[j]` changed within a rebuild pass: its lateral edge follows,
+/// and its faces are checked again.
+pub(crate) fn image_changed(front: &Front, img: &[[f64; 3]], lat: &mut [Lateral], dirty_face: &mut [bool], j: usize) {
+    lat[j] = lateral(front.node_pos[j], img[j]);
+    for &f in front.node_faces.row(j) {
+        dirty_face[f as usize] = true;
+    }
+}
+
 /// Per node, whether its repair was tried in the current layer, and the work list of
 /// [`RepairMarks::repair_before_stops`]: each node is repaired at most once per layer, so the
 /// rebuild passes of the layer loop still end.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct RepairMarks {
-    tried: Vec<bool>,
-    tried_list: Vec<u32>,
+    tried: LayerCounts,
     changed: Vec<(usize, [f64; 3])>,
 }
 
 impl RepairMarks {
     /// Marks for `nn` nodes, none tried.
     pub(crate) fn new(nn: usize) -> Self {
-        Self { tried: vec![false; nn], ..Default::default() }
+        Self { tried: LayerCounts::new(nn), changed: Vec::new() }
     }
 
     /// Follows a front grown to `nn` nodes (the new nodes not tried).
     pub(crate) fn resize(&mut self, nn: usize) {
-        self.tried.resize(nn, false);
+        self.tried.resize(nn);
     }
 
     /// Clears the marks at the start of a layer.
     pub(crate) fn new_layer(&mut self) {
-        for &i in &self.tried_list {
-            self.tried[i as usize] = false;
-        }
-        self.tried_list.clear();
+        self.tried.new_layer();
     }
 
     /// The repairs of one rebuild pass: every element stop (`Inverted`, `Quality`) in `stops`
@@ -93,9 +140,12 @@ impl RepairMarks {
             if repaired == Some(i) {
                 continue;
             }
-            if matches!(r, StopReason::Inverted | StopReason::Quality) && moving[i] && !self.tried[i] && !fixed[i] {
-                self.tried[i] = true;
-                self.tried_list.push(i as u32);
+            if matches!(r, StopReason::Inverted | StopReason::Quality)
+                && moving[i]
+                && self.tried.get(i) == 0
+                && !fixed[i]
+            {
+                self.tried.bump(i);
                 self.changed.clear();
                 let ok = repair_node(
                     front,
@@ -111,10 +161,7 @@ impl RepairMarks {
                 );
                 for &(j, d) in &self.changed {
                     front.node_dir[j] = d;
-                    lat[j] = lateral(front.node_pos[j], img[j]);
-                    for &f in front.node_faces.row(j) {
-                        dirty_face[f as usize] = true;
-                    }
+                    image_changed(front, img, lat, dirty_face, j);
                 }
                 if ok {
                     repaired = Some(i);

@@ -21,7 +21,8 @@
 use strata_mesh::geom::{add, scale};
 
 use crate::front::{Front, StopReason};
-use crate::transition::{lateral, Lateral};
+use crate::repair::{image_changed, LayerCounts};
+use crate::transition::Lateral;
 
 /// Factor on a squeezed node's step and remaining heights, per squeeze.
 pub const SQUEEZE_FACTOR: f64 = 0.5;
@@ -35,26 +36,20 @@ pub const MIN_SQUEEZE: f64 = 1.0 / 64.0;
 
 /// Per node, the squeezes made in the current layer.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct SqueezeMarks {
-    count: Vec<u8>,
-    touched: Vec<u32>,
-}
+pub(crate) struct SqueezeMarks(LayerCounts);
 
 impl SqueezeMarks {
     pub(crate) fn new(nn: usize) -> Self {
-        Self { count: vec![0; nn], touched: Vec::new() }
+        Self(LayerCounts::new(nn))
     }
 
     pub(crate) fn resize(&mut self, nn: usize) {
-        self.count.resize(nn, 0);
+        self.0.resize(nn);
     }
 
     /// Clears the marks of the previous layer.
     pub(crate) fn new_layer(&mut self) {
-        for &i in &self.touched {
-            self.count[i as usize] = 0;
-        }
-        self.touched.clear();
+        self.0.new_layer();
     }
 
     /// Replaces the intersection and proximity stops of moving nodes that may still be
@@ -81,11 +76,7 @@ impl SqueezeMarks {
             }
             let collision = matches!(r, StopReason::Intersection | StopReason::Proximity);
             let next = front.squeeze(i) * SQUEEZE_FACTOR;
-            if !collision
-                || !moving[i]
-                || in_plane.get(i).copied().unwrap_or(false)
-                || self.count[i] >= MAX_SQUEEZES_PER_LAYER
-                || next < MIN_SQUEEZE
+            if !collision || !moving[i] || in_plane[i] || self.0.get(i) >= MAX_SQUEEZES_PER_LAYER || next < MIN_SQUEEZE
             {
                 return true;
             }
@@ -93,16 +84,10 @@ impl SqueezeMarks {
                 front.node_squeeze = vec![1.0; nn];
             }
             front.node_squeeze[i] = next;
-            if self.count[i] == 0 {
-                self.touched.push(i as u32);
-            }
-            self.count[i] += 1;
+            self.0.bump(i);
             front.node_step[i] *= SQUEEZE_FACTOR;
             img[i] = add(front.node_pos[i], scale(front.node_dir[i], front.node_step[i]));
-            lat[i] = lateral(front.node_pos[i], img[i]);
-            for &f in front.node_faces.row(i) {
-                dirty_face[f as usize] = true;
-            }
+            image_changed(front, img, lat, dirty_face, i);
             last = i;
             false
         });
