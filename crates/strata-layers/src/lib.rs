@@ -295,7 +295,8 @@ pub fn generate_layers_with_limits(
         }
     }
     let mut timings = LayerTimings::default();
-    let mut checker = intersect::IntersectionChecker::new(surface, &skipped, &front, rp.tuning.proximity_factor);
+    let new_checker = |f: &Front| intersect::IntersectionChecker::new(surface, &skipped, f, rp.tuning.proximity_factor);
+    let mut checker = new_checker(&front);
     // ridge, ridge-end and corner vertices, for the report (with or without fans)
     let vertex_class = fans::vertex_classes(&front, surface.points.len(), rp.tuning.fan_ridge_angle_deg);
     // fans renumber the front after the first layer, which the slip planes' per-node state
@@ -331,15 +332,14 @@ pub fn generate_layers_with_limits(
                 retries += 1;
                 front = front0.clone();
                 mesh = mesh0.clone();
-                checker = intersect::IntersectionChecker::new(surface, &skipped, &front, rp.tuning.proximity_factor);
+                checker = new_checker(&front);
             }
             _ => {
                 // a run with fans is kept only when its full-layer share is at least that of
                 // the run without any (fans, *Fallback*)
                 if let (Some(_), Some((front0, mesh0))) = (&fan_run, &initial) {
                     let (mut f2, mut m2) = (front0.clone(), mesh0.clone());
-                    let mut c2 =
-                        intersect::IntersectionChecker::new(surface, &skipped, &f2, rp.tuning.proximity_factor);
+                    let mut c2 = new_checker(&f2);
                     let g2 = march::march(&mut f2, &mut m2, &rp, &mut c2, &mut timings, limits, None, &mut slip);
                     if fans::full_fraction(&f2, rp.num_layers) > fans::full_fraction(&front, rp.num_layers) {
                         (front, mesh) = (f2, m2);
