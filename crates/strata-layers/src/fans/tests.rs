@@ -45,7 +45,15 @@ fn assert_valid(name: &str, s: &SurfaceMesh, out: &LayerOutput) {
 /// rings from the axis), base to base: its rim is a closed knife edge of fluid angle
 /// `360° − 2 atan(h)` with no end, and its apexes are smooth enough for one column.
 fn lens(n: usize, rings: usize, h: f64) -> SurfaceMesh {
-    let mut points = vec![[0.0, 0.0, h], [0.0, 0.0, -h]];
+    two_cones(n, rings, h, |k, _| h * (1.0 - k as f64 / rings as f64))
+}
+
+/// Two cones base to base on the unit circle, mirrored in z = 0: apexes at `±apex`, `n` points
+/// on each of the rings `k = 1 .. rings − 1` (radius `k / rings`, height `±z(k, i)` at point
+/// `i`), and the rim (ring `rings`, at z = 0) shared by both; the lower cone wound the other way
+/// round, normals out of the lens.
+fn two_cones(n: usize, rings: usize, apex: f64, z: impl Fn(usize, usize) -> f64) -> SurfaceMesh {
+    let mut points = vec![[0.0, 0.0, apex], [0.0, 0.0, -apex]];
     let ring = |k: usize, i: usize, up: bool| -> u32 {
         // ring k (1..=rings; `rings` is the rim, shared by both cones)
         if k == rings {
@@ -57,10 +65,10 @@ fn lens(n: usize, rings: usize, h: f64) -> SurfaceMesh {
     for k in 1..rings {
         for up in [true, false] {
             let r = k as f64 / rings as f64;
-            let z = if up { h * (1.0 - r) } else { -h * (1.0 - r) };
             for i in 0..n {
                 let a = std::f64::consts::TAU * i as f64 / n as f64;
-                points.push([r * a.cos(), r * a.sin(), z]);
+                let zk = z(k, i);
+                points.push([r * a.cos(), r * a.sin(), if up { zk } else { -zk }]);
             }
         }
     }
@@ -181,42 +189,7 @@ fn fading_lens(n: usize, s_min: f64, s_max: f64) -> SurfaceMesh {
         s_min + (s_max - s_min) * 0.5 * (1.0 - a.cos())
     };
     // apexes at ±3, a ring at r = 1/3 (z = ±2) and one at r = 2/3 (z = ±slope / 3), the rim
-    let mut points = vec![[0.0, 0.0, 3.0], [0.0, 0.0, -3.0]];
-    for k in 1..3 {
-        for up in [true, false] {
-            let r = k as f64 / 3.0;
-            for i in 0..n {
-                let a = std::f64::consts::TAU * i as f64 / n as f64;
-                let z = if k == 1 { 2.0 } else { slope(i) / 3.0 };
-                points.push([r * a.cos(), r * a.sin(), if up { z } else { -z }]);
-            }
-        }
-    }
-    for i in 0..n {
-        let a = std::f64::consts::TAU * i as f64 / n as f64;
-        points.push([a.cos(), a.sin(), 0.0]);
-    }
-    let ring = |k: usize, i: usize, up: bool| -> u32 {
-        if k == 3 {
-            (2 + 4 * n + i % n) as u32
-        } else {
-            (2 + ((k - 1) * 2 + usize::from(!up)) * n + i % n) as u32
-        }
-    };
-    let mut tris = Vec::new();
-    for up in [true, false] {
-        let apex = u32::from(!up);
-        for i in 0..n {
-            let mut push = |t: [u32; 3]| tris.push(if up { t } else { [t[0], t[2], t[1]] });
-            push([apex, ring(1, i, up), ring(1, i + 1, up)]);
-            for k in 1..3 {
-                let (a0, a1, b0, b1) = (ring(k, i, up), ring(k, i + 1, up), ring(k + 1, i, up), ring(k + 1, i + 1, up));
-                push([a0, b0, b1]);
-                push([a0, b1, a1]);
-            }
-        }
-    }
-    strata_mesh::shapes::oriented_outward(strata_mesh::shapes::from_indexed(points, &tris))
+    two_cones(n, 3, 3.0, |k, i| if k == 1 { 2.0 } else { slope(i) / 3.0 })
 }
 
 /// A sharp edge that fades into a blunt one (two ridge ends), like a sharp trailing edge
