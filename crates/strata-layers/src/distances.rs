@@ -202,6 +202,8 @@ fn compute_steps_impl(
         }
     }
     let ratio = p.transition_ratio;
+    // μ^{m−1}: once for the layer unless the nodes have their own growth
+    let grow = p.growth.powi(m as i32 - 1);
     // exp(±0) = 1 exactly: where smoothing left ln α = 0, α is 1 clamped
     for i in 0..nn {
         if !active[i] {
@@ -209,7 +211,8 @@ fn compute_steps_impl(
         }
         let la = log_a[i];
         let a = if la == 0.0 { alpha_one } else { la.exp().clamp(t.alpha_min, t.alpha_max) };
-        let h = a * front.growth(i, p.growth).powi(m as i32 - 1) * front.node_h0[i] * front.squeeze(i);
+        let g = if front.node_growth.is_empty() { grow } else { front.growth(i, p.growth).powi(m as i32 - 1) };
+        let h = a * g * front.node_h0[i] * front.squeeze(i);
         front.node_step[i] = h;
         if h > ratio * geo.spacing[i] && t.transition_stops {
             front.stop(i, StopReason::Transition);
